@@ -1,0 +1,1 @@
+//! The in-memory case: constants, mk blocks, parameters, motion and domain.

@@ -1,0 +1,7 @@
+//! Command lines: `isph <subcommand>` and the DualSPHysics tool names (argv[0] dispatch).
+
+/// Entry point of the binary; returns the process exit code.
+pub fn main() -> i32 {
+    eprintln!("isph: not built yet");
+    1
+}

@@ -1,0 +1,1 @@
+//! The incompressible projection step (spec/isph.md §4).

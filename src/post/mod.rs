@@ -1,0 +1,1 @@
+//! Post-processing compatible with DualSPHysics's PartVTK, PartVTKOut and MeasureTool.

@@ -1,0 +1,1 @@
+//! SPH building blocks shared by the ISPH and WCSPH steps: kernels, neighbour grid, particle state.
