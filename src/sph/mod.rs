@@ -1,1 +1,7 @@
-//! SPH building blocks shared by the ISPH and WCSPH steps: kernels, neighbour grid, particle state.
+//! SPH building blocks shared by the ISPH and WCSPH steps: kernels, neighbour grid, particle
+//! state and the completion of wall layers.
+
+pub mod grid;
+pub mod kernel;
+pub mod state;
+pub mod wall_layers;

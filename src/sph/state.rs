@@ -1,0 +1,95 @@
+//! Particle state as structure of arrays.
+//!
+//! Layout: `[case boundary (Idp order) | generated wall dummies | fluid]`. Index ranges decide a
+//! particle's role, so no per-particle type test sits in the hot loops: `i < n_bound` is boundary,
+//! `i < n_case_bound` is a case particle that is written to Part files.
+
+use crate::case::{BlockKind, Case};
+
+#[derive(Clone, Debug)]
+pub struct Particles {
+    pub pos: Vec<[f64; 3]>,
+    pub vel: Vec<[f64; 3]>,
+    pub press: Vec<f64>,
+    /// Particle id (Idp) of case particles; `u32::MAX` for generated dummies.
+    pub idp: Vec<u32>,
+    /// Index of the mk block a particle belongs to (dummies inherit their wall's block).
+    pub block: Vec<u16>,
+    /// Case boundary particles come first: `0..n_case_bound`.
+    pub n_case_bound: usize,
+    /// All boundary particles (case + generated): `0..n_bound`; fluid is `n_bound..len()`.
+    pub n_bound: usize,
+    /// Fluid particles excluded from the run (left the domain); they keep their slot but are
+    /// skipped by the neighbour search and never written again.
+    pub excluded: Vec<bool>,
+}
+
+impl Particles {
+    /// Builds the state from the case and the dummy layers generated for it.
+    pub fn from_case(case: &Case, dummies: &[([f64; 3], usize)]) -> Particles {
+        let nb = case.n_bound();
+        let n = case.pos.len() + dummies.len();
+        let mut pos = Vec::with_capacity(n);
+        let mut vel = Vec::with_capacity(n);
+        let mut idp = Vec::with_capacity(n);
+        let mut block = Vec::with_capacity(n);
+        let block_of = |i: usize| -> u16 {
+            let id = case.idp[i];
+            case.blocks
+                .iter()
+                .position(|b| id >= b.begin && id < b.begin + b.count)
+                .unwrap_or(0) as u16
+        };
+        let v64 = |v: &[f32; 3]| [v[0] as f64, v[1] as f64, v[2] as f64];
+        for i in 0..nb {
+            pos.push(case.pos[i]);
+            vel.push(v64(&case.vel[i]));
+            idp.push(case.idp[i]);
+            block.push(block_of(i));
+        }
+        for (p, parent) in dummies {
+            pos.push(*p);
+            vel.push(v64(&case.vel[*parent]));
+            idp.push(u32::MAX);
+            block.push(block_of(*parent));
+        }
+        for i in nb..case.pos.len() {
+            pos.push(case.pos[i]);
+            vel.push(v64(&case.vel[i]));
+            idp.push(case.idp[i]);
+            block.push(block_of(i));
+        }
+        Particles {
+            press: vec![0.0; n],
+            excluded: vec![false; n],
+            pos,
+            vel,
+            idp,
+            block,
+            n_case_bound: nb,
+            n_bound: nb + dummies.len(),
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    pub fn n_fluid(&self) -> usize {
+        self.len() - self.n_bound
+    }
+
+    #[inline]
+    pub fn is_bound(&self, i: usize) -> bool {
+        i < self.n_bound
+    }
+
+    /// Block kind of particle `i` (for output and motion).
+    pub fn kind(&self, case: &Case, i: usize) -> BlockKind {
+        case.blocks[self.block[i] as usize].kind
+    }
+}

@@ -1,0 +1,247 @@
+//! Completes the kernel support behind walls drawn with too few layers.
+//!
+//! DualSPHysics cases are drawn for DBC, often with a single wall layer (CaseDambreakVal2D);
+//! the ISPH boundary needs the support of every fluid particle filled behind the wall (spec
+//! isph.md §1: at least ⌈κh/dp⌉ layers). We add dummy particles on the case's own lattice in the
+//! empty region behind the walls, so users never redraw their cases:
+//!
+//! 1. rasterise the case particles on their dp lattice;
+//! 2. flood-fill the *wet* region: nodes reachable from the fluid through face-connected empty
+//!    nodes inside the case box — the space the fluid can reach without crossing a wall;
+//! 3. every empty, dry node within reach of a wet node next to a wall becomes a dummy when the
+//!    segment between them crosses a wall particle (it lies *behind* the wall). The reach is the
+//!    kernel support plus dp/2, since fluid particles come closer to a wall than the lattice's
+//!    first row.
+//!
+//! Thick walls generate nothing (their far side is beyond the support of any wet node); open
+//! or periodic faces generate nothing (no wall particle nearby).
+
+use std::collections::VecDeque;
+
+const EMPTY: u8 = 0;
+const BOUND: u8 = 1;
+const FLUID: u8 = 2;
+const WET: u8 = 3;
+const DUMMY: u8 = 4;
+
+/// Returns the generated dummies as (position, index of the nearest case boundary particle).
+pub fn generate(
+    pos: &[[f64; 3]],
+    n_bound: usize,
+    dp: f64,
+    support: f64,
+    dim2: bool,
+) -> Vec<([f64; 3], usize)> {
+    if n_bound == 0 || pos.len() == n_bound {
+        return Vec::new();
+    }
+    let pad = ((support + 0.5 * dp) / dp).ceil() as i64 + 1;
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in pos {
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    let axes: Vec<usize> = if dim2 { vec![0, 2] } else { vec![0, 1, 2] };
+    let mut dims = [1i64; 3];
+    let mut box_hi = [0i64; 3];
+    for &a in &axes {
+        box_hi[a] = ((hi[a] - lo[a]) / dp).round() as i64;
+        dims[a] = box_hi[a] + 1 + 2 * pad;
+    }
+    let padv = |a: usize| if axes.contains(&a) { pad } else { 0 };
+    let node_of = |p: &[f64; 3]| -> [i64; 3] {
+        let mut k = [0i64; 3];
+        for &a in &axes {
+            k[a] = ((p[a] - lo[a]) / dp).round() as i64 + pad;
+        }
+        k
+    };
+    let lin = |k: &[i64; 3]| -> usize { ((k[2] * dims[1] + k[1]) * dims[0] + k[0]) as usize };
+    let total = (dims[0] * dims[1] * dims[2]) as usize;
+    let mut grid = vec![EMPTY; total];
+    let mut owner = vec![u32::MAX; total];
+    for (i, p) in pos.iter().enumerate() {
+        let k = node_of(p);
+        let l = lin(&k);
+        if i < n_bound {
+            grid[l] = BOUND;
+            owner[l] = i as u32;
+        } else if grid[l] == EMPTY {
+            grid[l] = FLUID;
+        }
+    }
+    // 2. Flood fill inside the case box, face-connected.
+    let inside = |k: &[i64; 3]| {
+        axes.iter()
+            .all(|&a| k[a] >= padv(a) && k[a] <= box_hi[a] + padv(a))
+    };
+    let mut queue: VecDeque<[i64; 3]> = VecDeque::new();
+    for (l, g) in grid.iter_mut().enumerate() {
+        if *g == FLUID {
+            *g = WET;
+            let l = l as i64;
+            queue.push_back([l % dims[0], (l / dims[0]) % dims[1], l / (dims[0] * dims[1])]);
+        }
+    }
+    while let Some(k) = queue.pop_front() {
+        for &a in &axes {
+            for s in [-1i64, 1] {
+                let mut n = k;
+                n[a] += s;
+                if !inside(&n) {
+                    continue;
+                }
+                let l = lin(&n);
+                if grid[l] == EMPTY {
+                    grid[l] = WET;
+                    queue.push_back(n);
+                }
+            }
+        }
+    }
+    // 3. Offsets within the reach (strictly inside: a node at exactly the reach adds nothing).
+    let reach_r = support + 0.5 * dp;
+    let reach = (reach_r / dp).ceil() as i64;
+    let mut offsets = Vec::new();
+    let ry = if dim2 { 0 } else { reach };
+    for dz in -reach..=reach {
+        for dy in -ry..=ry {
+            for dx in -reach..=reach {
+                let r2 = ((dx * dx + dy * dy + dz * dz) as f64) * dp * dp;
+                if r2 < reach_r * reach_r * (1.0 - 1e-9) && r2 > 0.0 {
+                    offsets.push(([dx, dy, dz], r2));
+                }
+            }
+        }
+    }
+    let in_grid = |k: &[i64; 3]| (0..3).all(|a| k[a] >= 0 && k[a] < dims[a]);
+    let unlin = |l: usize| -> [i64; 3] {
+        let l = l as i64;
+        [l % dims[0], (l / dims[0]) % dims[1], l / (dims[0] * dims[1])]
+    };
+    // Wet nodes that see a wall particle within the support.
+    let near_wall: Vec<usize> = (0..total)
+        .filter(|&l| grid[l] == WET)
+        .filter(|&l| {
+            let k = unlin(l);
+            offsets.iter().any(|(o, _)| {
+                let n = [k[0] + o[0], k[1] + o[1], k[2] + o[2]];
+                in_grid(&n) && grid[lin(&n)] == BOUND
+            })
+        })
+        .collect();
+    let mut out = Vec::new();
+    for l in near_wall {
+        let k = unlin(l);
+        for (o, _) in &offsets {
+            let n = [k[0] + o[0], k[1] + o[1], k[2] + o[2]];
+            if !in_grid(&n) {
+                continue;
+            }
+            let ln = lin(&n);
+            if grid[ln] != EMPTY {
+                continue;
+            }
+            // The candidate must sit behind a wall: the segment from the wet node crosses one.
+            let Some(parent) = wall_between(&k, o, |m| {
+                let lm = lin(m);
+                (grid[lm] == BOUND).then_some(owner[lm] as usize)
+            }) else {
+                continue;
+            };
+            grid[ln] = DUMMY;
+            let mut p = pos[parent];
+            for &a in &axes {
+                p[a] = lo[a] + (n[a] - pad) as f64 * dp;
+            }
+            out.push((p, parent));
+        }
+    }
+    out
+}
+
+/// First wall particle met on the lattice walk from `k` to `k + o` (end points excluded).
+fn wall_between(
+    k: &[i64; 3],
+    o: &[i64; 3],
+    bound_owner: impl Fn(&[i64; 3]) -> Option<usize>,
+) -> Option<usize> {
+    let steps = 2 * o.iter().map(|v| v.abs()).max().unwrap_or(0);
+    (1..steps).find_map(|s| {
+        let t = s as f64 / steps as f64;
+        let m = [
+            k[0] + (o[0] as f64 * t).round() as i64,
+            k[1] + (o[1] as f64 * t).round() as i64,
+            k[2] + (o[2] as f64 * t).round() as i64,
+        ];
+        bound_owner(&m)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 2-D tank drawn with one wall layer gets exactly the missing layers behind its walls.
+    #[test]
+    fn single_layer_tank_gets_layers_behind_floor_and_walls_only() {
+        let dp = 0.1;
+        let mut pos = Vec::new();
+        // Walls: floor z=0 for x in 0..=2, sides x=0 and x=2 for z in 0..=2 (single layer).
+        for i in 0..=20 {
+            pos.push([i as f64 * dp, 0.0, 0.0]);
+        }
+        for k in 1..=20 {
+            pos.push([0.0, 0.0, k as f64 * dp]);
+            pos.push([2.0, 0.0, k as f64 * dp]);
+        }
+        let nb = pos.len();
+        for i in 1..=5 {
+            for k in 1..=5 {
+                pos.push([i as f64 * dp, 0.0, k as f64 * dp]);
+            }
+        }
+        let support = 2.0 * 1.5 * dp; // 3 dp: two extra layers needed (nodes at dp and 2dp behind).
+        let d = generate(&pos, nb, dp, support, true);
+        assert!(!d.is_empty());
+        for (p, parent) in &d {
+            assert!(*parent < nb);
+            // Everything generated lies outside the tank interior (behind a wall) ...
+            let behind = p[0] < -1e-9 || p[0] > 2.0 + 1e-9 || p[2] < -1e-9 || p[2] > 2.0 + 1e-9;
+            assert!(behind, "dummy inside the tank at {p:?}");
+            // ... and no deeper than the support.
+            assert!(p[0] > -0.3 + 1e-9 && p[0] < 2.3 - 1e-9 && p[2] > -0.3 + 1e-9);
+        }
+        // The floor gets two full extra rows under x in [0, 2].
+        for layer in 1..=2 {
+            let z = -(layer as f64) * dp;
+            let row = d.iter().filter(|(p, _)| (p[2] - z).abs() < 1e-9).count();
+            assert!(row >= 21, "floor layer {layer} has {row} nodes");
+        }
+        // Nothing above the walls' tops except small caps next to them (no phantom lid).
+        let lid = d.iter().filter(|(p, _)| p[2] > 2.0 + 1e-9 && p[0] > 0.35 && p[0] < 1.65);
+        assert_eq!(lid.count(), 0);
+    }
+
+    #[test]
+    fn thick_walls_need_nothing() {
+        let dp = 0.1;
+        let mut pos = Vec::new();
+        for layer in 0..3 {
+            for i in -3..=23 {
+                pos.push([i as f64 * dp, 0.0, -(layer as f64) * dp]);
+            }
+        }
+        let nb = pos.len();
+        for i in 1..=19 {
+            pos.push([i as f64 * dp, 0.0, dp]);
+        }
+        let d = generate(&pos, nb, dp, 3.0 * dp * 0.99, true);
+        // Only the wall's open ends (where wet nodes reach past them) may get anything.
+        let under = d.iter().filter(|(p, _)| p[0] > -0.25 && p[0] < 2.25).count();
+        assert_eq!(under, 0, "{d:?}");
+    }
+}
