@@ -1,1 +1,13 @@
-//! The incompressible projection step (spec/isph.md §4).
+//! The incompressible projection step (spec/isph.md §4), one file per published model.
+
+pub mod adami_boundary;
+pub mod correction;
+pub mod lind_shifting;
+pub mod options;
+pub mod step;
+
+pub use options::IsphOptions;
+pub use step::{CpuIsph, Physics, StepError, StepReport};
+
+#[cfg(test)]
+mod tests;

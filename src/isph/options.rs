@@ -1,0 +1,107 @@
+//! ISPH settings that DualSPHysics's parameters do not carry (spec/isph.md §11: our own keys,
+//! never DualSPHysics's WCSPH keys reinterpreted), with the spec's defaults.
+
+/// Preconditioner of the PPE Krylov solve.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Precond {
+    Jacobi,
+    Amg,
+    /// Jacobi below [`IsphOptions::amg_threshold`] unknowns, AMG above (spec §7 guidance).
+    Auto,
+}
+
+/// Krylov method for the PPE.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KrylovKind {
+    BiCgStab,
+    Gmres,
+}
+
+/// Wall velocity seen by the fluid (DualSPHysics `SlipMode`; spec §4.2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SlipMode {
+    /// Boundary particles carry the wall velocity (DBC behaviour, `SlipMode=1`).
+    WallVelocity,
+    /// Mirrored: u_b = 2 v_w − ū (`SlipMode=2`).
+    NoSlip,
+    /// Extrapolated fluid velocity: u_b = ū (`SlipMode=3`).
+    FreeSlip,
+}
+
+/// Discrete Laplacian of the PPE (spec §2.5–2.6).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Laplacian {
+    /// Cummins & Rudman (1999) / Morris (1997).
+    Standard,
+    /// Schwaiger (2008): corrected for truncated supports, so a linear (hydrostatic) field is
+    /// an exact discrete solution next to the free surface and walls.
+    Schwaiger,
+}
+
+/// How far particles are shifted (spec §6.3).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ShiftForm {
+    None,
+    /// D_s = C_s h², independent of Δt (the ISPH reference's form).
+    ConstantCs(f64),
+    /// D_s = A h |u_i| Δt (Lind et al. 2012, DualSPHysics's form with A = −ShiftCoef).
+    Lind(f64),
+}
+
+#[derive(Clone, Debug)]
+pub struct IsphOptions {
+    /// Free-surface threshold on the position divergence (2-D 1.5, 3-D 2.4).
+    pub fs_threshold: f64,
+    /// Width of the band below the threshold where shifting loses its normal component.
+    pub shift_band: f64,
+    pub shift: ShiftForm,
+    /// Anti-clumping coefficient R and exponent n of Lind et al. (2012).
+    pub tensile_r: f64,
+    pub tensile_n: i32,
+    /// Largest shift per step, in dp.
+    pub shift_cap: f64,
+    /// η² = eta2_coef · h² in the Laplacian's denominator.
+    pub eta2_coef: f64,
+    pub slip: SlipMode,
+    pub laplacian: Laplacian,
+    pub krylov: KrylovKind,
+    pub precond: Precond,
+    pub amg_threshold: usize,
+    pub tol: f64,
+    pub max_iter: usize,
+    /// CFL coefficient on the flow speed (ISPH has no sound speed).
+    pub cfl: f64,
+    pub dt_max: f64,
+    /// Fixed time step when > 0.
+    pub dt_fixed: f64,
+    /// Clamp wall pressures at zero after the solve (no wall suction at the free surface).
+    pub wall_p_nonneg: bool,
+    /// Stop when a fluid speed exceeds this multiple of the reference speed √(g·H).
+    pub max_speed_factor: f64,
+}
+
+impl IsphOptions {
+    pub fn defaults(dim: usize) -> Self {
+        IsphOptions {
+            fs_threshold: if dim == 2 { 1.5 } else { 2.4 },
+            shift_band: 0.2,
+            shift: ShiftForm::Lind(2.0),
+            tensile_r: 0.2,
+            tensile_n: 4,
+            shift_cap: 0.2,
+            eta2_coef: 0.01,
+            slip: SlipMode::WallVelocity,
+            laplacian: Laplacian::Schwaiger,
+            krylov: KrylovKind::BiCgStab,
+            precond: Precond::Auto,
+            amg_threshold: 200_000,
+            tol: 1e-5,
+            max_iter: 1000,
+            cfl: 0.2,
+            dt_max: 0.01,
+            dt_fixed: 0.0,
+            max_speed_factor: 50.0,
+            wall_p_nonneg: false,
+        }
+    }
+}

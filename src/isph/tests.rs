@@ -1,0 +1,201 @@
+//! Physics checks of the CPU step on small synthetic cases (the DualSPHysics-case versions,
+//! through gencase, live in tests/).
+
+use crate::case::{BlockKind, Case, MkBlock, RunParameters, Viscosity};
+use crate::sph::kernel::{Kernel, KernelKind};
+use crate::sph::state::Particles;
+use crate::sph::wall_layers;
+
+use super::options::IsphOptions;
+use super::step::{CpuIsph, Physics};
+
+/// A 2-D tank of width `w` drawn like a DualSPHysics DBC case (one wall layer: floor and side
+/// walls up to `wall_h`), filled with water to depth `depth`, on a dp lattice (x–z plane).
+pub fn tank_2d(w: f64, depth: f64, wall_h: f64, dp: f64) -> Case {
+    let nx = (w / dp).round() as i64;
+    let nz = (wall_h / dp).round() as i64;
+    let nd = (depth / dp).round() as i64;
+    let mut pos = Vec::new();
+    for i in 0..=nx {
+        for k in 0..=nz {
+            if k == 0 || i == 0 || i == nx {
+                pos.push([i as f64 * dp, 0.0, k as f64 * dp]);
+            }
+        }
+    }
+    let nb = pos.len();
+    for i in 1..nx {
+        for k in 1..=nd {
+            pos.push([i as f64 * dp, 0.0, k as f64 * dp]);
+        }
+    }
+    let np = pos.len();
+    let rhop0 = 1000.0;
+    let mass = rhop0 * dp * dp;
+    let h = 1.3 * dp;
+    Case {
+        name: "Tank2D".into(),
+        data2d: true,
+        data2d_posy: 0.0,
+        gravity: [0.0, 0.0, -9.81],
+        rhop0,
+        dp,
+        h,
+        b: 0.0,
+        gamma: 7.0,
+        cfl: 0.2,
+        massbound: mass,
+        massfluid: mass,
+        blocks: vec![
+            MkBlock {
+                kind: BlockKind::Fixed,
+                mktype: 0,
+                mk: 10,
+                begin: 0,
+                count: nb as u32,
+                refmotion: None,
+            },
+            MkBlock {
+                kind: BlockKind::Fluid,
+                mktype: 0,
+                mk: 1,
+                begin: nb as u32,
+                count: (np - nb) as u32,
+                refmotion: None,
+            },
+        ],
+        params: RunParameters {
+            viscosity: Viscosity::Laminar { nu: 1e-6 },
+            ..Default::default()
+        },
+        idp: (0..np as u32).collect(),
+        pos,
+        vel: vec![[0.0; 3]; np],
+        rhop: vec![rhop0 as f32; np],
+        case_pos_min: [0.0, 0.0, 0.0],
+        case_pos_max: [w, 0.0, wall_h],
+        map_pos_min: [-1.0, -1.0, -1.0],
+        map_pos_max: [w + 1.0, 1.0, 2.0 * wall_h],
+    }
+}
+
+pub fn solver_for(case: &Case) -> CpuIsph {
+    let kernel = Kernel::new(KernelKind::Wendland, case.h, case.dim());
+    let dummies = wall_layers::generate(
+        &case.pos,
+        case.n_bound(),
+        case.dp,
+        kernel.support,
+        case.data2d,
+    );
+    let p = Particles::from_case(case, &dummies);
+    let phys = Physics {
+        dim2: case.data2d,
+        dp: case.dp,
+        rho0: case.rhop0,
+        gravity: case.gravity,
+        nu: case.nu(),
+        nu_bound_factor: 1.0,
+        vol_bound: case.massbound / case.rhop0,
+        vol_fluid: case.massfluid / case.rhop0,
+        domain_min: case.map_pos_min,
+        domain_max: case.map_pos_max,
+    };
+    let mut o = IsphOptions::defaults(case.dim());
+    if std::env::var("NOSHIFT").is_ok() { o.shift = super::options::ShiftForm::None; }
+    CpuIsph::new(kernel, o, phys, p)
+}
+
+/// Still water must stay still with a hydrostatic pressure (spec/isph.md §13.1): bulk L2 error
+/// below 1 % of ρ0 g H, no drift above 0.1 dp, no spurious speed above 1e-3 √(gH).
+#[test]
+fn hydrostatic_tank_2d_stays_at_rest_with_hydrostatic_pressure() {
+    let (w, depth, dp) = (0.5, 0.25, 0.0125);
+    let case = tank_2d(w, depth, 0.35, dp);
+    let mut s = solver_for(&case);
+    let nb = s.p.n_bound;
+    let start: Vec<[f64; 3]> = s.p.pos[nb..].to_vec();
+    let g = 9.81;
+    let vref = (g * depth).sqrt();
+    let tmax = 1.0;
+    let mut max_iters = 0;
+    while s.time < tmax - 1e-12 {
+        let dt = s.next_dt().min(tmax - s.time);
+        let rep = s.step(dt).expect("step");
+        max_iters = max_iters.max(rep.ppe.map(|p| p.iterations).unwrap_or(0));
+    }
+    // Effective surface: the top particle row (p = 0 is imposed there).
+    let zs = depth;
+    let (mut e2, mut n) = (0.0, 0usize);
+    let mut umax = 0.0f64;
+    let mut drift = 0.0f64;
+    for (off, i) in (nb..s.p.len()).enumerate() {
+        let r = s.p.pos[i];
+        let u = s.p.vel[i];
+        umax = umax.max((u[0] * u[0] + u[2] * u[2]).sqrt());
+        let d0 = start[off];
+        drift = drift.max(((r[0] - d0[0]).powi(2) + (r[2] - d0[2]).powi(2)).sqrt());
+        // Bulk: away from the surface rows.
+        if r[2] < zs - 3.0 * dp {
+            let exact = 1000.0 * g * (zs - r[2]);
+            e2 += (s.p.press[i] - exact).powi(2);
+            n += 1;
+        }
+    }
+    let l2 = (e2 / n as f64).sqrt() / (1000.0 * g * depth);
+    eprintln!("L2 = {l2:.4e}, umax/vref = {:.3e}, drift/dp = {:.3}, max PPE iters {max_iters}", umax / vref, drift / dp);
+    assert!(l2 < 0.01, "pressure L2 error {l2}");
+    assert!(drift < 0.1 * dp, "drift {drift}");
+    assert!(umax < 1e-3 * vref, "spurious speed {umax}");
+}
+
+#[test]
+#[ignore]
+fn debug_first_steps() {
+    let (w, depth, dp) = (0.5, 0.25, 0.0125);
+    let case = tank_2d(w, depth, 0.35, dp);
+    let mut s = solver_for(&case);
+    let nb = s.p.n_bound;
+    eprintln!("case bound {} total bound {} fluid {}", s.p.n_case_bound, nb, s.p.n_fluid());
+    let nsteps: usize = std::env::var("NSTEPS").ok().and_then(|v| v.parse().ok()).unwrap_or(40);
+    for step in 0..nsteps {
+        let dt = s.next_dt();
+        let rep = match s.step(dt) { Ok(r) => r, Err(e) => { eprintln!("step {step}: {e}"); break } };
+        let mut umax = (0.0f64, 0usize);
+        for i in nb..s.p.len() {
+            let u = s.p.vel[i];
+            let m = (u[0] * u[0] + u[2] * u[2]).sqrt();
+            if m > umax.0 { umax = (m, i); }
+        }
+        let i = umax.1;
+        eprintln!("step {step} dt {dt:.2e} iters {:?} fs {} unc {} umax {:.3e} at {:?} D={:.3} p={:.1}",
+            rep.ppe.map(|p| (p.iterations, p.rel_residual)), rep.n_free_surface, rep.n_uncorrected, umax.0, s.p.pos[i], s.div_pos()[i], s.p.press[i]);
+        if step == 0 || step + 1 == nsteps {
+            // Column at x = 0.25: pressure vs exact.
+            let mut col: Vec<(f64, f64, f64)> = (0..s.p.len()).filter(|&j| (s.p.pos[j][0] - 0.25).abs() < 0.5 * dp)
+                .map(|j| (s.p.pos[j][2], s.p.press[j], s.div_pos().get(j).copied().unwrap_or(-1.0))).collect();
+            col.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
+            for (z, p, d) in col { eprintln!("  z {z:.4} p {p:9.2} exact {:9.2} D {d:.3}", 9810.0 * (depth - z)); }
+        }
+    }
+}
+
+#[test]
+#[ignore]
+fn debug_corner_particle() {
+    let (w, depth, dp) = (0.5, 0.25, 0.0125);
+    let case = tank_2d(w, depth, 0.35, dp);
+    let mut s = solver_for(&case);
+    let dt = s.next_dt();
+    s.step(dt).unwrap();
+    let nb = s.p.n_bound;
+    let i = (nb..s.p.len()).find(|&i| (s.p.pos[i][0] - 0.4875).abs() < 1e-3 && (s.p.pos[i][2] - 0.25).abs() < 1e-3).unwrap();
+    eprintln!("particle {i} pos {:?} vel {:?} p {} D {}", s.p.pos[i], s.p.vel[i], s.p.press[i], s.div_pos()[i]);
+    for j in 0..s.p.len() {
+        let d = crate::sph::grid::sub(&s.p.pos[j], &s.p.pos[i]);
+        let r = (d[0]*d[0]+d[2]*d[2]).sqrt();
+        if r < s.kernel.support && j != i {
+            eprintln!("  j {j:4} {} dx {:+.4} dz {:+.4} p {:9.2} hydro {:9.2}", if j < s.p.n_case_bound {"wall "} else if j < nb {"dummy"} else {"fluid"}, d[0], d[2], s.p.press[j], -9810.0*d[2]);
+        }
+    }
+}
