@@ -12,7 +12,21 @@ use super::step::{CpuIsph, Physics};
 /// A 2-D tank of width `w` drawn like a DualSPHysics DBC case (one wall layer: floor and side
 /// walls up to `wall_h`), filled with water to depth `depth`, on a dp lattice (x–z plane).
 pub fn tank_2d(w: f64, depth: f64, wall_h: f64, dp: f64) -> Case {
+    dambreak_2d(w, w, depth, wall_h, dp, 1.3, Viscosity::Laminar { nu: 1e-6 })
+}
+
+/// Like [`tank_2d`], with the water column only `col_w` wide (a dam break when < `w`).
+pub fn dambreak_2d(
+    w: f64,
+    col_w: f64,
+    depth: f64,
+    wall_h: f64,
+    dp: f64,
+    coefh: f64,
+    viscosity: Viscosity,
+) -> Case {
     let nx = (w / dp).round() as i64;
+    let nc = (col_w / dp).round() as i64;
     let nz = (wall_h / dp).round() as i64;
     let nd = (depth / dp).round() as i64;
     let mut pos = Vec::new();
@@ -24,7 +38,7 @@ pub fn tank_2d(w: f64, depth: f64, wall_h: f64, dp: f64) -> Case {
         }
     }
     let nb = pos.len();
-    for i in 1..nx {
+    for i in 1..nc.min(nx - 1) + (nc < nx) as i64 {
         for k in 1..=nd {
             pos.push([i as f64 * dp, 0.0, k as f64 * dp]);
         }
@@ -32,7 +46,7 @@ pub fn tank_2d(w: f64, depth: f64, wall_h: f64, dp: f64) -> Case {
     let np = pos.len();
     let rhop0 = 1000.0;
     let mass = rhop0 * dp * dp;
-    let h = 1.3 * dp;
+    let h = coefh * dp;
     Case {
         name: "Tank2D".into(),
         data2d: true,
@@ -41,7 +55,7 @@ pub fn tank_2d(w: f64, depth: f64, wall_h: f64, dp: f64) -> Case {
         rhop0,
         dp,
         h,
-        b: 0.0,
+        b: 400.0 * 9.81 * depth * rhop0 / 7.0,
         gamma: 7.0,
         cfl: 0.2,
         massbound: mass,
@@ -65,7 +79,7 @@ pub fn tank_2d(w: f64, depth: f64, wall_h: f64, dp: f64) -> Case {
             },
         ],
         params: RunParameters {
-            viscosity: Viscosity::Laminar { nu: 1e-6 },
+            viscosity,
             ..Default::default()
         },
         idp: (0..np as u32).collect(),
@@ -198,4 +212,37 @@ fn debug_corner_particle() {
             eprintln!("  j {j:4} {} dx {:+.4} dz {:+.4} p {:9.2} hydro {:9.2}", if j < s.p.n_case_bound {"wall "} else if j < nb {"dummy"} else {"fluid"}, d[0], d[2], s.p.press[j], -9810.0*d[2]);
         }
     }
+}
+
+#[test]
+#[ignore]
+fn debug_dambreak() {
+    let dp: f64 = std::env::var("DP").ok().and_then(|v| v.parse().ok()).unwrap_or(0.02);
+    let tmax: f64 = std::env::var("TMAX").ok().and_then(|v| v.parse().ok()).unwrap_or(0.8);
+    let case = dambreak_2d(4.0, 1.0, 2.0, 3.0, dp, std::f64::consts::SQRT_2, Viscosity::Artificial { alpha: 0.02 });
+    let mut s = solver_for(&case);
+    eprintln!("nu {:.3e} fluid {} bound {}", case.nu(), s.p.n_fluid(), s.p.n_bound);
+    let exp = [(0.092031603,1.128),(0.190699774,1.244),(0.266343115,1.464),(0.32214447,1.695),(0.368058691,1.903),(0.413950339,2.123),(0.446591422,2.365),(0.495801354,2.584),(0.521851016,2.804),(0.56462754,3.034),(0.594018059,3.219),(0.636591422,3.462),(0.669255079,3.704),(0.70214447,3.9)];
+    let t0 = std::time::Instant::now();
+    let mut next = 0usize;
+    let mut iters = 0usize;
+    let mut nsteps = 0;
+    let mut times = crate::isph::step::StageTimes::default();
+    let (mut se, mut maxe) = (0.0f64, 0.0f64);
+    while s.time < tmax {
+        let dt = s.next_dt();
+        let rep = match s.step(dt) { Ok(r) => r, Err(e) => { eprintln!("t {}: {e}", s.time); break } };
+        iters += rep.ppe.map(|p| p.iterations).unwrap_or(0);
+        nsteps += 1;
+        times += rep.timings;
+        if next < exp.len() && s.time >= exp[next].0 {
+            let nb = s.p.n_bound;
+            let front = (nb..s.p.len()).filter(|&i| s.p.pos[i][2] < 0.03 + 1e-9).map(|i| s.p.pos[i][0]).fold(0.0, f64::max);
+            let e = front - exp[next].1;
+            se += e * e; maxe = maxe.max(e.abs());
+            eprintln!("t {:.3} front {front:.3} exp {:.3} err {e:+.3} dt {dt:.2e} avg iters {:.1} umax {:.2}", s.time, exp[next].1, iters as f64 / nsteps as f64, rep.max_speed);
+            next += 1;
+        }
+    }
+    eprintln!("steps {nsteps} wall {:.1}s  rms {:.3} max {:.3}  {times:?}", t0.elapsed().as_secs_f64(), (se / next.max(1) as f64).sqrt(), maxe);
 }
