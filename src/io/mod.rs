@@ -1,2 +1,20 @@
-//! DualSPHysics file formats: the JBinaryData container and the files built on it,
-//! Case.xml, VTK and CSV. Nothing in here knows about the solver.
+//! DualSPHysics file formats: the JBinaryData container and the files built on it, plus the
+//! GenCase `Case.xml`. Nothing in here knows about the solver.
+//!
+//! Why a room of its own: isph must be a byte-exact drop-in for DualSPHysics' files so that
+//! the stock post-processing tools (PartVTK, MeasureTool, ...) and DualSPHysics restarts work on
+//! our output unchanged. Keeping every byte-level decision here (value order, flags, float32
+//! rounding, atomic writes) lets the solver deal only in typed structs.
+//!
+//! Layers: [`jbd`] is the generic container tree; `case_bi4`, `part`, `head`, `partinfo` and
+//! `partout` map that tree to typed structs for one file kind each; `case_xml` reads GenCase's
+//! XML; [`info`] renders any container file for humans.
+
+pub mod error;
+pub mod jbd;
+
+#[cfg(test)]
+pub(crate) mod testutil;
+
+pub use error::{Error, Result};
+pub use jbd::{append_item, write_atomic, Array, ArrayData, Item, JbdFile, TypeCode, Value};
