@@ -10,7 +10,7 @@ mod value;
 mod write;
 
 pub use read::{read_header, Header};
-pub use value::{ArrayData, TypeCode, Value};
+pub use value::{ArrayData, FromValue, TypeCode, Value};
 pub use write::{append_item, write_atomic};
 
 use super::error::{Error, Result};
@@ -81,6 +81,11 @@ impl Item {
             Some(slot) => slot.1 = v,
             None => self.values.push((name.to_string(), v)),
         }
+    }
+
+    /// [`Item::set_value`] for any Rust type with a natural on-disk type (`u32` → uint, ...).
+    pub fn put(&mut self, name: &str, v: impl Into<Value>) {
+        self.set_value(name, v.into());
     }
 
     /// Builder form of [`Item::set_value`].

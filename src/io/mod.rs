@@ -10,11 +10,19 @@
 //! `partout` map that tree to typed structs for one file kind each; `case_xml` reads GenCase's
 //! XML; [`info`] renders any container file for humans.
 
+pub mod block;
 pub mod error;
+mod fields;
+pub mod info;
 pub mod jbd;
+pub mod part;
+pub mod run_header;
 
 #[cfg(test)]
 pub(crate) mod testutil;
 
+pub use block::BlockKind;
 pub use error::{Error, Result};
 pub use jbd::{append_item, write_atomic, Array, ArrayData, Item, JbdFile, TypeCode, Value};
+pub use part::{read_part, write_part, PartData, PartInfoValues, PartValues, Positions};
+pub use run_header::RunHeader;

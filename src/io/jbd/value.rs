@@ -275,3 +275,65 @@ impl ArrayData {
         }
     }
 }
+
+macro_rules! value_conv {
+    ($($t:ty => $variant:ident),* $(,)?) => {
+        $(
+            impl From<$t> for Value {
+                fn from(v: $t) -> Value {
+                    Value::$variant(v)
+                }
+            }
+            impl FromValue for $t {
+                const TYPE: TypeCode = TypeCode::$variant;
+                fn from_value(v: &Value) -> Option<$t> {
+                    match v {
+                        Value::$variant(x) => Some(*x),
+                        _ => None,
+                    }
+                }
+            }
+        )*
+    };
+}
+
+/// Rust types that correspond to exactly one on-disk scalar type, so typed structs can read
+/// values generically and a type mismatch is always an error rather than a silent conversion.
+pub trait FromValue: Sized {
+    const TYPE: TypeCode;
+    fn from_value(v: &Value) -> Option<Self>;
+}
+
+value_conv! {
+    bool => Bool,
+    i8 => Char,
+    u8 => UChar,
+    i16 => Short,
+    u16 => UShort,
+    i32 => Int,
+    u32 => UInt,
+    i64 => LLong,
+    u64 => ULLong,
+    f32 => Float,
+    f64 => Double,
+    [i32; 3] => Int3,
+    [u32; 3] => UInt3,
+    [f32; 3] => Float3,
+    [f64; 3] => Double3,
+}
+
+impl From<&str> for Value {
+    fn from(v: &str) -> Value {
+        Value::text(v)
+    }
+}
+
+impl FromValue for String {
+    const TYPE: TypeCode = TypeCode::Text;
+    fn from_value(v: &Value) -> Option<String> {
+        match v {
+            Value::Text(t) => String::from_utf8(t.clone()).ok(),
+            _ => None,
+        }
+    }
+}
