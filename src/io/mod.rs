@@ -11,6 +11,7 @@
 //! XML; [`info`] renders any container file for humans.
 
 pub mod block;
+pub mod case_bi4;
 pub mod error;
 mod fields;
 pub mod info;
@@ -22,6 +23,7 @@ pub mod run_header;
 pub(crate) mod testutil;
 
 pub use block::BlockKind;
+pub use case_bi4::CaseBi4;
 pub use error::{Error, Result};
 pub use jbd::{append_item, write_atomic, Array, ArrayData, Item, JbdFile, TypeCode, Value};
 pub use part::{read_part, write_part, PartData, PartInfoValues, PartValues, Positions};
