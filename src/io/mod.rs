@@ -14,9 +14,12 @@ pub mod block;
 pub mod case_bi4;
 pub mod error;
 mod fields;
+pub mod head;
 pub mod info;
 pub mod jbd;
 pub mod part;
+pub mod partinfo;
+pub mod partout;
 pub mod run_header;
 
 #[cfg(test)]
@@ -25,6 +28,9 @@ pub(crate) mod testutil;
 pub use block::BlockKind;
 pub use case_bi4::CaseBi4;
 pub use error::{Error, Result};
+pub use head::{HeadMkBlock, PartHead};
 pub use jbd::{append_item, write_atomic, Array, ArrayData, Item, JbdFile, TypeCode, Value};
 pub use part::{read_part, write_part, PartData, PartInfoValues, PartValues, Positions};
+pub use partinfo::PartInfo;
+pub use partout::{PartOut, PartOutEntry, PartOutHeader};
 pub use run_header::RunHeader;
