@@ -12,6 +12,7 @@
 
 pub mod block;
 pub mod case_bi4;
+pub mod case_xml;
 pub mod error;
 mod fields;
 pub mod head;
@@ -27,6 +28,7 @@ pub(crate) mod testutil;
 
 pub use block::BlockKind;
 pub use case_bi4::CaseBi4;
+pub use case_xml::{CaseXml, Constants, MkBlockDef, Parameter, Particles};
 pub use error::{Error, Result};
 pub use head::{HeadMkBlock, PartHead};
 pub use jbd::{append_item, write_atomic, Array, ArrayData, Item, JbdFile, TypeCode, Value};
