@@ -4,23 +4,12 @@
 //! Built by [`Case::load`] from the files GenCase (ours or the real one) writes; the solver never
 //! sees XML or JBinaryData.
 
+use std::path::{Path, PathBuf};
+
+use crate::io::{CaseBi4, CaseXml};
 use crate::sph::kernel::KernelKind;
 
-/// Particle type of an mk block, in DualSPHysics's block order.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum BlockKind {
-    Fixed,
-    Moving,
-    Floating,
-    Fluid,
-}
-
-impl BlockKind {
-    /// The `Type` code PartVTK derives from Idp ranges (0 fixed, 1 moving, 2 floating, 3 fluid).
-    pub fn code(self) -> u8 {
-        self as u8
-    }
-}
+pub use crate::io::BlockKind;
 
 /// One mk block: a contiguous Idp range of one particle type.
 #[derive(Clone, Debug, PartialEq)]
@@ -155,5 +144,295 @@ impl Case {
                 alpha * self.h * self.cs0() / (2.0 * (self.dim() as f64 + 2.0))
             }
         }
+    }
+}
+
+/// Why a case could not be loaded: always names the file and what was wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum CaseError {
+    #[error(transparent)]
+    Io(#[from] crate::io::Error),
+    #[error("{file}: {msg}")]
+    Invalid { file: String, msg: String },
+}
+
+fn invalid(file: &Path, msg: impl Into<String>) -> CaseError {
+    CaseError::Invalid {
+        file: file.display().to_string(),
+        msg: msg.into(),
+    }
+}
+
+impl Case {
+    /// Loads `<case>.xml` + `<case>.bi4` (the GenCase output pair; `case` has no extension),
+    /// checking them against each other as DualSPHysics does.
+    pub fn load(case: &Path) -> Result<Case, CaseError> {
+        let xml_path = with_ext(case, "xml");
+        let bi4_path = with_ext(case, "bi4");
+        let xml = CaseXml::read(&xml_path)?;
+        let bi4 = CaseBi4::read(&bi4_path)?;
+        Case::from_files(&xml, &bi4, &xml_path, &bi4_path)
+    }
+
+    pub fn from_files(
+        xml: &CaseXml,
+        bi4: &CaseBi4,
+        xml_path: &Path,
+        bi4_path: &Path,
+    ) -> Result<Case, CaseError> {
+        let c = &xml.constants;
+        let parts = &xml.particles;
+        let hd = &bi4.header;
+        let counts = [
+            ("CaseNp", hd.case_np, parts.np),
+            ("CaseNfixed", hd.case_nfixed, parts.count_of(BlockKind::Fixed)),
+            ("CaseNmoving", hd.case_nmoving, parts.count_of(BlockKind::Moving)),
+            ("CaseNfloat", hd.case_nfloat, parts.count_of(BlockKind::Floating)),
+            ("CaseNfluid", hd.case_nfluid, parts.count_of(BlockKind::Fluid)),
+        ];
+        for (name, in_bi4, in_xml) in counts {
+            if in_bi4 != in_xml {
+                return Err(invalid(
+                    bi4_path,
+                    format!("{name} = {in_bi4} does not match {in_xml} in {}", xml_path.display()),
+                ));
+            }
+        }
+        let np = bi4.idp.len();
+        if np as u64 != parts.np {
+            return Err(invalid(
+                bi4_path,
+                format!("PART_0000 holds {np} particles, expected np = {}", parts.np),
+            ));
+        }
+        // Idp order (GenCase writes it; we rely on boundary blocks first).
+        let mut order: Vec<usize> = (0..np).collect();
+        order.sort_by_key(|&i| bi4.idp[i]);
+        for (k, &i) in order.iter().enumerate() {
+            if bi4.idp[i] as usize != k {
+                return Err(invalid(
+                    bi4_path,
+                    format!("Idp values are not 0..{}: found {} at position {i}", np - 1, bi4.idp[i]),
+                ));
+            }
+        }
+        if xml.particles.blocks.iter().any(|b| b.kind == BlockKind::Floating) {
+            return Err(invalid(
+                xml_path,
+                "floating bodies are not supported by the ISPH solver yet (spec/isph.md §1)",
+            ));
+        }
+        let blocks: Vec<MkBlock> = xml
+            .particles
+            .blocks
+            .iter()
+            .map(|b| MkBlock {
+                kind: b.kind,
+                mktype: b.mktype,
+                mk: b.mk,
+                begin: b.begin,
+                count: b.count,
+                refmotion: b.refmotion,
+            })
+            .collect();
+        let params = RunParameters::from_xml(xml, xml_path)?;
+        let data2d = c.data2d;
+        let mut case = Case {
+            name: xml.case_name.clone(),
+            data2d,
+            data2d_posy: c.data2d_posy.unwrap_or(0.0),
+            gravity: c.gravity,
+            rhop0: c.rhop0,
+            dp: c.dp,
+            h: c.h,
+            b: c.b,
+            gamma: c.gamma,
+            cfl: c.cflnumber,
+            massbound: c.massbound,
+            massfluid: c.massfluid,
+            blocks,
+            params,
+            idp: order.iter().map(|&i| bi4.idp[i]).collect(),
+            pos: order.iter().map(|&i| bi4.pos[i]).collect(),
+            vel: order.iter().map(|&i| bi4.vel[i]).collect(),
+            rhop: order.iter().map(|&i| bi4.rhop[i]).collect(),
+            case_pos_min: hd.case_pos_min,
+            case_pos_max: hd.case_pos_max,
+            map_pos_min: hd.map_pos_min,
+            map_pos_max: hd.map_pos_max,
+        };
+        if hd.map_pos_min == hd.map_pos_max {
+            let (lo, hi) = simulation_domain(&case, xml, xml_path)?;
+            case.map_pos_min = lo;
+            case.map_pos_max = hi;
+        }
+        Ok(case)
+    }
+}
+
+fn with_ext(case: &Path, ext: &str) -> PathBuf {
+    let mut s = case.as_os_str().to_owned();
+    s.push(".");
+    s.push(ext);
+    PathBuf::from(s)
+}
+
+impl RunParameters {
+    fn from_xml(xml: &CaseXml, file: &Path) -> Result<RunParameters, CaseError> {
+        let num = |key: &str, default: f64| -> Result<f64, CaseError> {
+            match xml.param(key) {
+                None => Ok(default),
+                Some(v) => v.trim().parse::<f64>().map_err(|_| {
+                    invalid(file, format!("parameter {key}: expected a number, found {v:?}"))
+                }),
+            }
+        };
+        let req = |key: &str| -> Result<f64, CaseError> {
+            if xml.param(key).is_none() {
+                return Err(invalid(file, format!("parameter {key} is required")));
+            }
+            num(key, 0.0)
+        };
+        let kernel = match num("Kernel", 2.0)? as i64 {
+            1 => KernelKind::Cubic,
+            2 => KernelKind::Wendland,
+            k => return Err(invalid(file, format!("parameter Kernel: expected 1 or 2, found {k}"))),
+        };
+        let visco = req("Visco")?;
+        let viscosity = match num("ViscoTreatment", 1.0)? as i64 {
+            1 => Viscosity::Artificial { alpha: visco },
+            2 | 3 => Viscosity::Laminar { nu: visco },
+            v => {
+                return Err(invalid(
+                    file,
+                    format!("parameter ViscoTreatment: expected 1, 2 or 3, found {v}"),
+                ))
+            }
+        };
+        let rhop_min = num("RhopOutMin", 700.0)?;
+        let rhop_max = num("RhopOutMax", 1300.0)?;
+        Ok(RunParameters {
+            kernel,
+            viscosity,
+            visco_bound_factor: num("ViscoBoundFactor", 1.0)?,
+            time_max: req("TimeMax")?,
+            time_out: req("TimeOut")?,
+            dt_ini: num("DtIni", 0.0)?,
+            dt_min: num("DtMin", 0.0)?,
+            dt_fixed: num("DtFixed", 0.0)?,
+            dt_all_particles: num("DtAllParticles", 0.0)? != 0.0,
+            boundary: num("Boundary", 1.0)? as u32,
+            slip_mode: num("SlipMode", 1.0)? as u32,
+            save_pos_double: num("SavePosDouble", 0.0)? != 0.0 || num("PosDouble", 0.0)? == 2.0,
+            rhop_out: Some((rhop_min as f32, rhop_max as f32)),
+            min_fluid_stop: num("MinFluidStop", 0.0)?,
+        })
+    }
+}
+
+/// DualSPHysics's domain rule (formats.md §2.4.2): the case box ± 0.05 h, then per axis the
+/// percentage enlargement (of that box), the absolute one, and fixed limits.
+fn simulation_domain(
+    case: &Case,
+    xml: &CaseXml,
+    file: &Path,
+) -> Result<([f64; 3], [f64; 3]), CaseError> {
+    let border = 0.05 * case.h;
+    let mut lo = case.case_pos_min;
+    let mut hi = case.case_pos_max;
+    for a in 0..3 {
+        lo[a] -= border;
+        hi[a] += border;
+    }
+    if case.data2d {
+        lo[1] = case.data2d_posy;
+        hi[1] = case.data2d_posy;
+    }
+    let Some(dom) = &xml.simulation_domain else {
+        return Ok((lo, hi));
+    };
+    let base_lo = lo;
+    let base_hi = hi;
+    for a in 0..3 {
+        if case.data2d && a == 1 {
+            continue;
+        }
+        let size = base_hi[a] - base_lo[a];
+        lo[a] = domain_limit(&dom.posmin[a], base_lo[a], size, false)
+            .map_err(|m| invalid(file, format!("simulationdomain posmin: {m}")))?;
+        hi[a] = domain_limit(&dom.posmax[a], base_hi[a], size, true)
+            .map_err(|m| invalid(file, format!("simulationdomain posmax: {m}")))?;
+    }
+    Ok((lo, hi))
+}
+
+/// One coordinate of `<simulationdomain>`: `default`, `default ± v`, `default ± p%`, or a number.
+fn domain_limit(spec: &str, base: f64, size: f64, is_max: bool) -> Result<f64, String> {
+    let t: String = spec.chars().filter(|c| !c.is_whitespace()).collect();
+    let t = t.to_ascii_lowercase();
+    if t.is_empty() || t == "default" {
+        return Ok(base);
+    }
+    if let Some(rest) = t.strip_prefix("default") {
+        let (sign, num) = rest.split_at(1);
+        let plus = match sign {
+            "+" => true,
+            "-" => false,
+            _ => return Err(format!("expected default+v or default-v, found {spec:?}")),
+        };
+        if plus != is_max {
+            return Err(format!("{spec:?} would shrink the domain"));
+        }
+        let (val, pct) = match num.strip_suffix('%') {
+            Some(p) => (p, true),
+            None => (num, false),
+        };
+        let v: f64 = val
+            .parse()
+            .map_err(|_| format!("expected a number in {spec:?}"))?;
+        let d = if pct { size * v / 100.0 } else { v };
+        return Ok(if is_max { base + d } else { base - d });
+    }
+    let v: f64 = t
+        .parse()
+        .map_err(|_| format!("expected default, default±v, default±p% or a number, found {spec:?}"))?;
+    if (is_max && v < base) || (!is_max && v > base) {
+        return Err(format!("fixed limit {v} lies inside the particles' box"));
+    }
+    Ok(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fixture(rel: &str) -> PathBuf {
+        let base = std::env::var("ISPH_SHARED")
+            .map(PathBuf::from)
+            .unwrap_or_else(|_| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared")));
+        base.join(rel)
+    }
+
+    /// The real GenCase output of CaseDambreakVal2D loads, and its domain top is the
+    /// 4.5014 m DualSPHysics reports (fixtures/dsph54_dambreak2d/README.md).
+    #[test]
+    fn loads_real_gencase_dambreak_2d() {
+        let c = Case::load(&fixture("fixtures/gencase/CaseDambreakVal2D/CaseDambreakVal2D")).unwrap();
+        assert_eq!(c.pos.len(), 21001);
+        assert_eq!(c.n_bound(), 1001);
+        assert!(c.data2d);
+        assert!((c.map_pos_max[2] - 4.501414).abs() < 1e-5, "{:?}", c.map_pos_max);
+        assert!(matches!(c.params.viscosity, Viscosity::Artificial { alpha } if alpha == 0.02));
+        assert_eq!(c.params.time_max, 2.0);
+    }
+
+    #[test]
+    fn domain_limits_follow_dualsphysics_rules() {
+        assert_eq!(domain_limit("default", 1.0, 2.0, true), Ok(1.0));
+        assert_eq!(domain_limit("default + 50%", 1.0, 2.0, true), Ok(2.0));
+        assert_eq!(domain_limit("default-0.5", 1.0, 2.0, false), Ok(0.5));
+        assert!(domain_limit("default+0.5", 1.0, 2.0, false).is_err());
+        assert!(domain_limit("0.5", 1.0, 2.0, true).is_err());
+        assert!(domain_limit("abc", 1.0, 2.0, true).is_err());
     }
 }

@@ -11,4 +11,5 @@ pub mod io;
 pub mod isph;
 pub mod linalg;
 pub mod post;
+pub mod run;
 pub mod sph;

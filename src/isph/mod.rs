@@ -4,6 +4,7 @@ pub mod adami_boundary;
 pub mod correction;
 pub mod lind_shifting;
 pub mod options;
+pub mod setup;
 pub mod step;
 
 pub use options::IsphOptions;

@@ -2,12 +2,9 @@
 //! through gencase, live in tests/).
 
 use crate::case::{BlockKind, Case, MkBlock, RunParameters, Viscosity};
-use crate::sph::kernel::{Kernel, KernelKind};
-use crate::sph::state::Particles;
-use crate::sph::wall_layers;
 
 use super::options::IsphOptions;
-use super::step::{CpuIsph, Physics};
+use super::step::CpuIsph;
 
 /// A 2-D tank of width `w` drawn like a DualSPHysics DBC case (one wall layer: floor and side
 /// walls up to `wall_h`), filled with water to depth `depth`, on a dp lattice (x–z plane).
@@ -38,7 +35,7 @@ pub fn dambreak_2d(
         }
     }
     let nb = pos.len();
-    for i in 1..nc.min(nx - 1) + (nc < nx) as i64 {
+    for i in 1..=nc.min(nx - 1) {
         for k in 1..=nd {
             pos.push([i as f64 * dp, 0.0, k as f64 * dp]);
         }
@@ -94,30 +91,11 @@ pub fn dambreak_2d(
 }
 
 pub fn solver_for(case: &Case) -> CpuIsph {
-    let kernel = Kernel::new(KernelKind::Wendland, case.h, case.dim());
-    let dummies = wall_layers::generate(
-        &case.pos,
-        case.n_bound(),
-        case.dp,
-        kernel.support,
-        case.data2d,
-    );
-    let p = Particles::from_case(case, &dummies);
-    let phys = Physics {
-        dim2: case.data2d,
-        dp: case.dp,
-        rho0: case.rhop0,
-        gravity: case.gravity,
-        nu: case.nu(),
-        nu_bound_factor: 1.0,
-        vol_bound: case.massbound / case.rhop0,
-        vol_fluid: case.massfluid / case.rhop0,
-        domain_min: case.map_pos_min,
-        domain_max: case.map_pos_max,
-    };
     let mut o = IsphOptions::defaults(case.dim());
-    if std::env::var("NOSHIFT").is_ok() { o.shift = super::options::ShiftForm::None; }
-    CpuIsph::new(kernel, o, phys, p)
+    if std::env::var("NOSHIFT").is_ok() {
+        o.shift = super::options::ShiftForm::None;
+    }
+    CpuIsph::from_case(case, o).0
 }
 
 /// Still water must stay still with a hydrostatic pressure (spec/isph.md §13.1): bulk L2 error

@@ -1,0 +1,65 @@
+//! From a loaded case to a ready solver: kernel, completed wall layers, physics constants.
+
+use crate::case::{BlockKind, Case};
+use crate::sph::kernel::Kernel;
+use crate::sph::state::Particles;
+use crate::sph::wall_layers;
+
+use super::options::{IsphOptions, SlipMode};
+use super::step::{CpuIsph, Physics};
+
+/// ISPH options implied by the case's DualSPHysics parameters (spec/isph.md §11).
+pub fn options_for(case: &Case) -> IsphOptions {
+    let mut o = IsphOptions::defaults(case.dim());
+    o.cfl = case.cfl;
+    o.slip = match case.params.slip_mode {
+        2 => SlipMode::NoSlip,
+        3 => SlipMode::FreeSlip,
+        _ => SlipMode::WallVelocity,
+    };
+    if case.params.dt_fixed > 0.0 {
+        o.dt_fixed = case.params.dt_fixed;
+    }
+    o
+}
+
+impl CpuIsph {
+    /// Builds the CPU solver for `case`; returns it with the number of generated dummies.
+    pub fn from_case(case: &Case, opts: IsphOptions) -> (CpuIsph, usize) {
+        let kernel = Kernel::new(case.params.kernel, case.h, case.dim());
+        let dummies = wall_layers::generate(
+            &case.pos,
+            case.n_bound(),
+            case.dp,
+            kernel.support,
+            case.data2d,
+        );
+        let p = Particles::from_case(case, &dummies);
+        let phys = physics(case);
+        let nd = dummies.len();
+        (CpuIsph::new(kernel, opts, phys, p), nd)
+    }
+}
+
+pub fn physics(case: &Case) -> Physics {
+    Physics {
+        dim2: case.data2d,
+        dp: case.dp,
+        rho0: case.rhop0,
+        gravity: case.gravity,
+        nu: case.nu(),
+        nu_bound_factor: case.params.visco_bound_factor,
+        vol_bound: case.massbound / case.rhop0,
+        vol_fluid: case.massfluid / case.rhop0,
+        domain_min: case.map_pos_min,
+        domain_max: case.map_pos_max,
+    }
+}
+
+/// Moving boundaries need the motion stage, which is not built yet: refuse clearly.
+pub fn check_supported(case: &Case) -> Result<(), String> {
+    if case.blocks.iter().any(|b| b.kind == BlockKind::Moving) {
+        return Err("moving boundaries (<motion>) are not supported by the ISPH solver yet".into());
+    }
+    Ok(())
+}

@@ -1,0 +1,593 @@
+//! `isph run`: the time loop that ties a case, a solver backend and the DualSPHysics output set
+//! together (load → PART 0 → steps → a PART at every TimeOut → logs).
+
+pub mod log;
+pub mod output;
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+use crate::case::{Case, CaseError};
+use crate::isph::options::{IsphOptions, KrylovKind, Laplacian, Precond, ShiftForm, SlipMode};
+use crate::isph::setup;
+use crate::isph::{CpuIsph, StepError};
+use log::{thousands, RunLog, StepsCsv};
+use output::{OutputSet, PartStats, APP_NAME};
+
+/// ISPH settings given on the command line (each overrides the case-derived default).
+#[derive(Clone, Debug, Default)]
+pub struct IsphOverrides {
+    pub fs_threshold: Option<f64>,
+    pub shift: Option<ShiftForm>,
+    pub laplacian: Option<Laplacian>,
+    pub slip: Option<SlipMode>,
+    pub krylov: Option<KrylovKind>,
+    pub precond: Option<Precond>,
+    pub tol: Option<f64>,
+    pub max_iter: Option<usize>,
+    pub dt_fixed: Option<f64>,
+}
+
+impl IsphOverrides {
+    pub fn apply(&self, o: &mut IsphOptions) {
+        if let Some(v) = self.fs_threshold {
+            o.fs_threshold = v;
+        }
+        if let Some(v) = self.shift {
+            o.shift = v;
+        }
+        if let Some(v) = self.laplacian {
+            o.laplacian = v;
+        }
+        if let Some(v) = self.slip {
+            o.slip = v;
+        }
+        if let Some(v) = self.krylov {
+            o.krylov = v;
+        }
+        if let Some(v) = self.precond {
+            o.precond = v;
+        }
+        if let Some(v) = self.tol {
+            o.tol = v;
+        }
+        if let Some(v) = self.max_iter {
+            o.max_iter = v;
+        }
+        if let Some(v) = self.dt_fixed {
+            o.dt_fixed = v;
+        }
+    }
+}
+
+/// Restart point: `-partbegin:begin[:first] dir`.
+#[derive(Clone, Debug)]
+pub struct PartBegin {
+    pub begin: u32,
+    pub first: Option<u32>,
+    pub dir: PathBuf,
+}
+
+#[derive(Clone, Debug)]
+pub struct RunConfig {
+    /// GenCase output without extension (`<case>.xml` + `<case>.bi4`).
+    pub case: PathBuf,
+    pub dirout: PathBuf,
+    /// Folder of the Part files (DualSPHysics `-dirdataout`, default `data`).
+    pub dirdataout: PathBuf,
+    pub tmax: Option<f64>,
+    pub tout: Option<f64>,
+    pub cfl: Option<f64>,
+    pub nsteps: Option<u64>,
+    pub isph: IsphOverrides,
+    pub partbegin: Option<PartBegin>,
+    /// Suppresses console output (Run.out is still written).
+    pub quiet: bool,
+    pub progress: bool,
+    /// Text describing the command line, for Run.out.
+    pub command_line: String,
+}
+
+impl RunConfig {
+    pub fn new(case: &Path, dirout: &Path) -> RunConfig {
+        RunConfig {
+            case: case.to_path_buf(),
+            dirout: dirout.to_path_buf(),
+            dirdataout: PathBuf::from("data"),
+            tmax: None,
+            tout: None,
+            cfl: None,
+            nsteps: None,
+            isph: IsphOverrides::default(),
+            partbegin: None,
+            quiet: false,
+            progress: true,
+            command_line: String::new(),
+        }
+    }
+}
+
+/// What a finished run reports (also in Run.out / Run.csv).
+#[derive(Clone, Debug, Default)]
+pub struct RunSummary {
+    pub steps: u64,
+    pub last_part: u32,
+    pub sim_time: f64,
+    pub wall_seconds: f64,
+    pub particles_out: u64,
+    pub ppe_iterations: u64,
+    pub n_fluid: usize,
+    pub n_bound: usize,
+    pub n_dummies: usize,
+    pub interrupted: bool,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Case(#[from] CaseError),
+    #[error(transparent)]
+    Io(#[from] crate::io::Error),
+    #[error("{0}")]
+    Unsupported(String),
+    #[error("{path}: {source}")]
+    Os {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("step {step} (t = {time:.6} s): {source}; the last good state was written to {part}")]
+    Step {
+        step: u64,
+        time: f64,
+        part: String,
+        source: StepError,
+    },
+}
+
+/// Set by Ctrl-C: the loop writes the current PART and stops.
+pub fn interrupt_flag() -> Arc<AtomicBool> {
+    static FLAG: std::sync::OnceLock<Arc<AtomicBool>> = std::sync::OnceLock::new();
+    FLAG.get_or_init(|| Arc::new(AtomicBool::new(false))).clone()
+}
+
+fn now_string() -> String {
+    // dd-mm-yyyy hh:mm:ss in UTC, like DualSPHysics's log dates.
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0);
+    let days = (secs / 86400) as i64;
+    let (y, m, d) = civil_from_days(days);
+    let s = secs % 86400;
+    format!("{d:02}-{m:02}-{y:04} {:02}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60)
+}
+
+/// Days since 1970-01-01 to a proleptic Gregorian date (Howard Hinnant's algorithm).
+fn civil_from_days(z: i64) -> (i64, u32, u32) {
+    let z = z + 719468;
+    let era = z.div_euclid(146097);
+    let doe = z - era * 146097;
+    let yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
+    let y = yoe + era * 400;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
+    (if m <= 2 { y + 1 } else { y }, m, d)
+}
+
+fn run_code() -> String {
+    let t = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_nanos())
+        .unwrap_or(0);
+    let mut x = (t as u64) ^ 0x9E37_79B9_7F4A_7C15;
+    let alphabet = b"0123456789abcdefghijklmnopqrstuvwxyz";
+    (0..8)
+        .map(|_| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            alphabet[(x % 36) as usize] as char
+        })
+        .collect()
+}
+
+/// Runs a case to its TimeMax (or the overrides), writing the DualSPHysics output set.
+pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
+    let t_start = Instant::now();
+    let mut case = Case::load(&cfg.case)?;
+    setup::check_supported(&case).map_err(RunError::Unsupported)?;
+    if let Some(c) = cfg.cfl {
+        case.cfl = c;
+    }
+    let tmax = cfg.tmax.unwrap_or(case.params.time_max);
+    let tout = cfg.tout.unwrap_or(case.params.time_out);
+    std::fs::create_dir_all(&cfg.dirout).map_err(|e| RunError::Os {
+        path: cfg.dirout.display().to_string(),
+        source: e,
+    })?;
+    let data_dir = if cfg.dirdataout.as_os_str() == "." {
+        cfg.dirout.clone()
+    } else {
+        cfg.dirout.join(&cfg.dirdataout)
+    };
+    let mut log = RunLog::create(&cfg.dirout, cfg.quiet).map_err(|e| RunError::Os {
+        path: cfg.dirout.join("Run.out").display().to_string(),
+        source: e,
+    })?;
+    let date = now_string();
+    let code = run_code();
+    log.line(APP_NAME);
+    log.line(&"=".repeat(APP_NAME.len()));
+    log.line(&format!("[Initialising JSphCpuSingle (ISPH)  {date}]"));
+    log.line(&format!("ProgramFile=\"{}\"", std::env::args().next().unwrap_or_default()));
+    log.line(&format!("XmlFile=\"{}.xml\"", cfg.case.display()));
+    log.line(&format!("OutputDir=\"{}\"", cfg.dirout.display()));
+    log.line(&format!("OutputDataDir=\"{}\"", data_dir.display()));
+    if !cfg.command_line.is_empty() {
+        log.line(&format!("CommandLine=\"{}\"", cfg.command_line));
+    }
+    log.line("**Basic case configuration is loaded");
+
+    let mut opts = setup::options_for(&case);
+    cfg.isph.apply(&mut opts);
+    let (mut solver, n_dummies) = CpuIsph::from_case(&case, opts.clone());
+    let mut cpart = 0u32;
+    if let Some(pb) = &cfg.partbegin {
+        restart_from(&mut solver, pb)?;
+        cpart = pb.first.unwrap_or(pb.begin);
+    }
+    log.line(&format!("Loaded particles: {}", thousands(case.pos.len() as u64)));
+    log.line(&format!(
+        "MapRealPos(final)=({:.6},{:.6},{:.6})-({:.6},{:.6},{:.6})",
+        case.map_pos_min[0],
+        case.map_pos_min[1],
+        case.map_pos_min[2],
+        case.map_pos_max[0],
+        case.map_pos_max[1],
+        case.map_pos_max[2]
+    ));
+    log.line(&format!("**{}D-Simulation parameters:", case.dim()));
+    log.line(&format!("CaseName=\"{}\"", case.name));
+    log.line("StepAlgorithm=\"ISPH projection (Cummins & Rudman 1999)\"");
+    log.line(&format!("Kernel=\"{:?}\"", case.params.kernel));
+    log.line(&format!(
+        "Viscosity=\"Laminar (Morris 1997), nu={:.6e} m^2/s{}\"",
+        case.nu(),
+        match case.params.viscosity {
+            crate::case::Viscosity::Artificial { alpha } => format!(
+                " converted from artificial alpha={alpha} (nu = alpha h c0 / (2(d+2)))"
+            ),
+            _ => String::new(),
+        }
+    ));
+    log.line(&format!("Laplacian=\"{:?}\"", opts.laplacian));
+    log.line(&format!("Shifting=\"{:?}\"", opts.shift));
+    log.line(&format!(
+        "PPE=\"{:?}, {:?} preconditioner, tol={:e}, maxiter={}\"",
+        opts.krylov, opts.precond, opts.tol, opts.max_iter
+    ));
+    log.line(&format!("FreeSurfaceThreshold={}", opts.fs_threshold));
+    log.line(&format!("WallBoundary=\"Adami et al. 2012 extrapolation, {:?}\"", opts.slip));
+    log.line(&format!(
+        "WallDummiesGenerated={} (completing the kernel support behind the walls)",
+        thousands(n_dummies as u64)
+    ));
+    log.line(&format!("CaseNp={}", thousands(case.pos.len() as u64)));
+    log.line(&format!("CaseNbound={}", thousands(case.n_bound() as u64)));
+    log.line(&format!("CaseNfluid={}", thousands(solver.p.n_fluid() as u64)));
+    log.line(&format!("Dp={}", case.dp));
+    log.line(&format!("KernelH={:.6}", case.h));
+    log.line(&format!("KernelSize={:.6}", 2.0 * case.h));
+    log.line(&format!("RhopZero={}", case.rhop0));
+    log.line(&format!("CFLnumber={}", opts.cfl));
+    log.line(&format!("TimeMax={tmax}"));
+    log.line(&format!("TimePart={tout}"));
+    log.line(&format!(
+        "Gravity=({:.6},{:.6},{:.6})",
+        case.gravity[0], case.gravity[1], case.gravity[2]
+    ));
+    log.line(&format!("Threads={}", rayon::current_num_threads()));
+
+    let out = OutputSet::create(&data_dir, &case, &code, &date, cpart)?;
+    let mut stats = PartStats::default();
+    let p0 = out.write_part(cpart, solver.time, &solver.p, solver.div_pos(), 0, &stats)?;
+    log.line(&format!(
+        "{}        {} particles successfully stored",
+        p0.file_stem().and_then(|s| s.to_str()).unwrap_or("Part"),
+        thousands((solver.p.n_case_bound + solver.p.n_fluid()) as u64)
+    ));
+    log.line(&format!("[Initialising simulation ({code})  {}]", now_string()));
+    log.line("PART   PartTime   TotalSteps   Steps    Particles    PPE-iters   Time/Sec   Finish time");
+    log.line("=====  =========  ===========  =======  ===========  ==========  =========  ===================");
+
+    let mut steps_csv = StepsCsv::create(&cfg.dirout).map_err(|e| RunError::Os {
+        path: cfg.dirout.join("RunSteps.csv").display().to_string(),
+        source: e,
+    })?;
+    let bar = if cfg.progress && !cfg.quiet {
+        let b = indicatif::ProgressBar::new(((tmax - solver.time).max(0.0) * 1e3) as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} t={msg} s  [{elapsed_precise} < {eta_precise}]",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let interrupted = interrupt_flag();
+    let t_sim = Instant::now();
+    let mut next_out = ((solver.time / tout).floor() + 1.0) * tout;
+    let mut gone: Vec<(u32, [f64; 3], [f64; 3])> = Vec::new();
+    let mut summary = RunSummary {
+        n_fluid: solver.p.n_fluid(),
+        n_bound: solver.p.n_case_bound,
+        n_dummies,
+        ..Default::default()
+    };
+    let mut part_iters = 0u64;
+    let mut part_start = Instant::now();
+    stats.dtmin = f64::INFINITY;
+    let mut last_good = solver.p.clone();
+    let mut last_time = solver.time;
+    loop {
+        if solver.time >= tmax - 1e-12 {
+            break;
+        }
+        if let Some(n) = cfg.nsteps {
+            if summary.steps >= n {
+                break;
+            }
+        }
+        let stop = interrupted.load(Ordering::SeqCst);
+        let dt = solver.next_dt();
+        let t0 = Instant::now();
+        let result = if stop {
+            None
+        } else {
+            Some(solver.step(dt))
+        };
+        match result {
+            Some(Ok(rep)) => {
+                let (iters, res) = rep
+                    .ppe
+                    .map(|s| (s.iterations, s.rel_residual))
+                    .unwrap_or((0, 0.0));
+                summary.steps += 1;
+                summary.ppe_iterations += iters as u64;
+                part_iters += iters as u64;
+                stats.steps += 1;
+                stats.nsteps_part += 1;
+                stats.dtsum += dt;
+                stats.dtmin = stats.dtmin.min(dt);
+                stats.dtmax = stats.dtmax.max(dt);
+                steps_csv.row(
+                    summary.steps,
+                    solver.time,
+                    dt,
+                    iters,
+                    res,
+                    rep.n_free_surface,
+                    rep.max_speed,
+                    t0.elapsed().as_secs_f64(),
+                );
+                gone.extend(rep.excluded);
+                if let Some(b) = &bar {
+                    b.set_position((solver.time * 1e3) as u64);
+                    b.set_message(format!("{:.4}", solver.time));
+                }
+            }
+            Some(Err(e)) => {
+                // Write the last good state as the next PART, then report.
+                cpart += 1;
+                let div = vec![0.0; last_good.len()];
+                let path = out.write_part(cpart, last_time, &last_good, &div, 0, &stats)?;
+                if let Some(b) = &bar {
+                    b.abandon();
+                }
+                log.line(&format!("*** Exception: {e}"));
+                log.flush();
+                steps_csv.flush();
+                return Err(RunError::Step {
+                    step: summary.steps + 1,
+                    time: last_time,
+                    part: path.display().to_string(),
+                    source: e,
+                });
+            }
+            None => {}
+        }
+        if stop || solver.time >= next_out - 1e-12 || solver.time >= tmax - 1e-12 {
+            cpart += 1;
+            stats.timesim = t_sim.elapsed().as_secs_f64();
+            stats.run_time = part_start.elapsed().as_secs_f64();
+            if stats.dtmin == f64::INFINITY {
+                stats.dtmin = 0.0;
+            }
+            out.write_part(
+                cpart,
+                solver.time,
+                &solver.p,
+                solver.div_pos(),
+                gone.len() as u32,
+                &stats,
+            )?;
+            if !gone.is_empty() {
+                out.write_out(cpart, solver.time, &gone)?;
+                summary.particles_out += gone.len() as u64;
+            }
+            let elapsed = t_sim.elapsed().as_secs_f64();
+            let rate = if solver.time > 0.0 { elapsed / solver.time } else { 0.0 };
+            let row = format!(
+                "{:05}  {:9.6}  {:>11}  {:>7}  {:>11}  {:>10.1}  {:9.2}  {}",
+                cpart,
+                solver.time,
+                thousands(summary.steps),
+                thousands(stats.nsteps_part),
+                thousands((solver.p.n_case_bound + solver.p.n_fluid()) as u64),
+                part_iters as f64 / stats.nsteps_part.max(1) as f64,
+                rate,
+                finish_estimate(rate * (tmax - solver.time))
+            );
+            if let Some(b) = &bar {
+                // Printed above the bar; Run.out gets it too.
+                b.println(&row);
+                log.line_file_only(&row);
+            } else {
+                log.line(&row);
+            }
+            if !gone.is_empty() {
+                log.line(&format!(
+                    "  Particles out: {}  (total out: {})",
+                    gone.len(),
+                    summary.particles_out
+                ));
+            }
+            gone.clear();
+            stats.nsteps_part = 0;
+            stats.dtsum = 0.0;
+            stats.dtmin = f64::INFINITY;
+            stats.dtmax = 0.0;
+            part_iters = 0;
+            part_start = Instant::now();
+            while next_out <= solver.time + 1e-12 {
+                next_out += tout;
+            }
+            if stop {
+                summary.interrupted = true;
+                break;
+            }
+        }
+        last_good.clone_from(&solver.p);
+        last_time = solver.time;
+    }
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    summary.last_part = cpart;
+    summary.sim_time = solver.time;
+    summary.wall_seconds = t_start.elapsed().as_secs_f64();
+    let tsim = t_sim.elapsed().as_secs_f64();
+    log.line("");
+    log.line(&format!(
+        "[Simulation {}  {}]",
+        if summary.interrupted { "INTERRUPTED" } else { "finished" },
+        now_string()
+    ));
+    log.line(&format!("Particles of simulation (initial)....: {}", thousands((solver.p.n_case_bound + summary.n_fluid) as u64)));
+    log.line(&format!("Excluded particles...................: {}", thousands(summary.particles_out)));
+    log.line(&format!("Total Runtime........................: {:.6} sec.", summary.wall_seconds));
+    log.line(&format!("Simulation Runtime...................: {tsim:.6} sec."));
+    if solver.time > 0.0 {
+        log.line(&format!("Runtime per physical second..........: {:.6} sec.", tsim / solver.time));
+    }
+    log.line(&format!("Steps per second.....................: {:.6}", summary.steps as f64 / tsim.max(1e-12)));
+    log.line(&format!("Steps of simulation..................: {}", thousands(summary.steps)));
+    log.line(&format!(
+        "PPE iterations per step (mean)........: {:.2}",
+        summary.ppe_iterations as f64 / summary.steps.max(1) as f64
+    ));
+    log.line(&format!("PART files...........................: {}", cpart + 1));
+    log.line("");
+    log.line("[Output files]");
+    log.line("- Part_Head.ibi4....: Header of simulation data with mk blocks.");
+    log.line("- Part_XXXX.bi4.....: Particle data (Idp, Pos, Vel, Rhop=rho0, Press, Div).");
+    log.line("- PartInfo.ibi4.....: Information of each PART.");
+    log.line("- PartOut_000.obi4..: Particles excluded from the domain.");
+    log.line("- RunSteps.csv......: Time step and PPE statistics of every step.");
+    log.line("");
+    log.line(&format!(
+        "Finished execution (code={}).",
+        if summary.interrupted { 1 } else { 0 }
+    ));
+    log.flush();
+    steps_csv.flush();
+    let _ = log::write_run_csv(
+        &cfg.dirout,
+        &case.name,
+        &format!("{code}-{APP_NAME}"),
+        &date,
+        case.pos.len() as u64,
+        tsim,
+        summary.wall_seconds,
+        summary.steps,
+        solver.time,
+        cpart,
+        summary.particles_out,
+        &format!("CPU {} threads", rayon::current_num_threads()),
+        &format!("{} - {}D - ISPH - {:?}", case.name, case.dim(), case.params.kernel),
+        case.n_bound() as u64,
+        case.count_of(crate::case::BlockKind::Fixed),
+        case.dp,
+        case.h,
+    );
+    Ok(summary)
+}
+
+fn finish_estimate(remaining: f64) -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs_f64())
+        .unwrap_or(0.0)
+        + remaining.max(0.0);
+    let s = secs as u64;
+    let (y, m, d) = civil_from_days((s / 86400) as i64);
+    let t = s % 86400;
+    format!("{d:02}-{m:02}-{y:04} {:02}:{:02}:{:02}", t / 3600, (t / 60) % 60, t % 60)
+}
+
+/// `-partbegin`: positions, velocities and pressures from one of our PARTs (keyed by Idp);
+/// particles absent from it were excluded and stay out.
+fn restart_from(solver: &mut CpuIsph, pb: &PartBegin) -> Result<(), RunError> {
+    let path = pb.dir.join(crate::io::part::part_file_name(pb.begin));
+    let (_hdr, part) = crate::io::read_part(&path)?;
+    let pos = part.pos.to_f64();
+    let press = part.extra_f32("Press");
+    let mut by_id = std::collections::HashMap::with_capacity(part.idp.len());
+    for (k, &id) in part.idp.iter().enumerate() {
+        by_id.insert(id, k);
+    }
+    let p = &mut solver.p;
+    let mut keep = vec![true; p.len()];
+    for i in 0..p.len() {
+        if i >= p.n_case_bound && i < p.n_bound {
+            continue; // generated dummies stay where they are
+        }
+        match by_id.get(&p.idp[i]) {
+            Some(&k) => {
+                p.pos[i] = pos[k];
+                let v = part.vel[k];
+                p.vel[i] = [v[0] as f64, v[1] as f64, v[2] as f64];
+                if let Some(pr) = press {
+                    p.press[i] = pr[k] as f64;
+                }
+            }
+            None if i >= p.n_bound => keep[i] = false,
+            None => {
+                return Err(RunError::Unsupported(format!(
+                    "{}: boundary particle Idp {} is missing",
+                    path.display(),
+                    p.idp[i]
+                )))
+            }
+        }
+    }
+    fn retain_vec<T>(v: &mut Vec<T>, keep: &[bool]) {
+        let mut it = keep.iter();
+        v.retain(|_| *it.next().unwrap_or(&true));
+    }
+    retain_vec(&mut p.pos, &keep);
+    retain_vec(&mut p.vel, &keep);
+    retain_vec(&mut p.press, &keep);
+    retain_vec(&mut p.idp, &keep);
+    retain_vec(&mut p.block, &keep);
+    retain_vec(&mut p.excluded, &keep);
+    solver.time = part.values.time_step;
+    solver.nstep = part.values.step as u64;
+    Ok(())
+}
