@@ -185,16 +185,35 @@ impl Case {
         let hd = &bi4.header;
         let counts = [
             ("CaseNp", hd.case_np, parts.np),
-            ("CaseNfixed", hd.case_nfixed, parts.count_of(BlockKind::Fixed)),
-            ("CaseNmoving", hd.case_nmoving, parts.count_of(BlockKind::Moving)),
-            ("CaseNfloat", hd.case_nfloat, parts.count_of(BlockKind::Floating)),
-            ("CaseNfluid", hd.case_nfluid, parts.count_of(BlockKind::Fluid)),
+            (
+                "CaseNfixed",
+                hd.case_nfixed,
+                parts.count_of(BlockKind::Fixed),
+            ),
+            (
+                "CaseNmoving",
+                hd.case_nmoving,
+                parts.count_of(BlockKind::Moving),
+            ),
+            (
+                "CaseNfloat",
+                hd.case_nfloat,
+                parts.count_of(BlockKind::Floating),
+            ),
+            (
+                "CaseNfluid",
+                hd.case_nfluid,
+                parts.count_of(BlockKind::Fluid),
+            ),
         ];
         for (name, in_bi4, in_xml) in counts {
             if in_bi4 != in_xml {
                 return Err(invalid(
                     bi4_path,
-                    format!("{name} = {in_bi4} does not match {in_xml} in {}", xml_path.display()),
+                    format!(
+                        "{name} = {in_bi4} does not match {in_xml} in {}",
+                        xml_path.display()
+                    ),
                 ));
             }
         }
@@ -212,11 +231,20 @@ impl Case {
             if bi4.idp[i] as usize != k {
                 return Err(invalid(
                     bi4_path,
-                    format!("Idp values are not 0..{}: found {} at position {i}", np - 1, bi4.idp[i]),
+                    format!(
+                        "Idp values are not 0..{}: found {} at position {i}",
+                        np - 1,
+                        bi4.idp[i]
+                    ),
                 ));
             }
         }
-        if xml.particles.blocks.iter().any(|b| b.kind == BlockKind::Floating) {
+        if xml
+            .particles
+            .blocks
+            .iter()
+            .any(|b| b.kind == BlockKind::Floating)
+        {
             return Err(invalid(
                 xml_path,
                 "floating bodies are not supported by the ISPH solver yet (spec/isph.md §1)",
@@ -283,7 +311,10 @@ impl RunParameters {
             match xml.param(key) {
                 None => Ok(default),
                 Some(v) => v.trim().parse::<f64>().map_err(|_| {
-                    invalid(file, format!("parameter {key}: expected a number, found {v:?}"))
+                    invalid(
+                        file,
+                        format!("parameter {key}: expected a number, found {v:?}"),
+                    )
                 }),
             }
         };
@@ -296,7 +327,12 @@ impl RunParameters {
         let kernel = match num("Kernel", 2.0)? as i64 {
             1 => KernelKind::Cubic,
             2 => KernelKind::Wendland,
-            k => return Err(invalid(file, format!("parameter Kernel: expected 1 or 2, found {k}"))),
+            k => {
+                return Err(invalid(
+                    file,
+                    format!("parameter Kernel: expected 1 or 2, found {k}"),
+                ))
+            }
         };
         let visco = req("Visco")?;
         let viscosity = match num("ViscoTreatment", 1.0)? as i64 {
@@ -393,9 +429,9 @@ fn domain_limit(spec: &str, base: f64, size: f64, is_max: bool) -> Result<f64, S
         let d = if pct { size * v / 100.0 } else { v };
         return Ok(if is_max { base + d } else { base - d });
     }
-    let v: f64 = t
-        .parse()
-        .map_err(|_| format!("expected default, default±v, default±p% or a number, found {spec:?}"))?;
+    let v: f64 = t.parse().map_err(|_| {
+        format!("expected default, default±v, default±p% or a number, found {spec:?}")
+    })?;
     if (is_max && v < base) || (!is_max && v > base) {
         return Err(format!("fixed limit {v} lies inside the particles' box"));
     }
@@ -417,11 +453,18 @@ mod tests {
     /// 4.5014 m DualSPHysics reports (fixtures/dsph54_dambreak2d/README.md).
     #[test]
     fn loads_real_gencase_dambreak_2d() {
-        let c = Case::load(&fixture("fixtures/gencase/CaseDambreakVal2D/CaseDambreakVal2D")).unwrap();
+        let c = Case::load(&fixture(
+            "fixtures/gencase/CaseDambreakVal2D/CaseDambreakVal2D",
+        ))
+        .unwrap();
         assert_eq!(c.pos.len(), 21001);
         assert_eq!(c.n_bound(), 1001);
         assert!(c.data2d);
-        assert!((c.map_pos_max[2] - 4.501414).abs() < 1e-5, "{:?}", c.map_pos_max);
+        assert!(
+            (c.map_pos_max[2] - 4.501414).abs() < 1e-5,
+            "{:?}",
+            c.map_pos_max
+        );
         assert!(matches!(c.params.viscosity, Viscosity::Artificial { alpha } if alpha == 0.02));
         assert_eq!(c.params.time_max, 2.0);
     }

@@ -1,10 +1,122 @@
 //! Command lines: `isph <subcommand>` and the DualSPHysics tool names (argv[0] dispatch).
+//!
+//! Drop-in: a DualSPHysics example script calls `${dirbin}/GenCase_linux64`,
+//! `${dirbin}/DualSPHysics5.4CPU_linux64`, `${dirbin}/PartVTK_linux64`, …; `isph dropin DIR`
+//! creates links with those names, and the binary picks the tool from the name it was called by.
 
 pub mod args;
+pub mod dropin;
 pub mod partvtk;
+pub mod run;
+
+use clap::{Parser, Subcommand};
+
+/// The tools we answer for, by DualSPHysics's Linux binary names.
+pub const TOOL_NAMES: &[(&str, &str)] = &[
+    ("GenCase_linux64", "gencase"),
+    ("DualSPHysics5.4CPU_linux64", "run"),
+    ("DualSPHysics5.4_linux64", "run"),
+    ("PartVTK_linux64", "partvtk"),
+    ("PartVTKOut_linux64", "partvtkout"),
+    ("MeasureTool_linux64", "measuretool"),
+];
+
+#[derive(Parser)]
+#[command(
+    name = "isph",
+    version,
+    about = "Reruns DualSPHysics v5.4 cases with incompressible SPH; reads and writes DualSPHysics's files",
+    long_about = None
+)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Option<Cmd>,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// GenCase: Name_Def.xml -> out/Name.xml + out/Name.bi4 (GenCase's arguments)
+    Gencase {
+        #[arg(allow_hyphen_values = true, trailing_var_arg = true)]
+        args: Vec<String>,
+    },
+    /// DualSPHysics: run a case in ISPH (DualSPHysics's arguments, plus -isph_* options)
+    Run {
+        #[arg(allow_hyphen_values = true, trailing_var_arg = true)]
+        args: Vec<String>,
+    },
+    /// PartVTK: Part files -> VTK/CSV/ASCII (PartVTK's arguments)
+    Partvtk {
+        #[arg(allow_hyphen_values = true, trailing_var_arg = true)]
+        args: Vec<String>,
+    },
+    /// PartVTKOut: excluded particles -> VTK/CSV (PartVTKOut's arguments)
+    Partvtkout {
+        #[arg(allow_hyphen_values = true, trailing_var_arg = true)]
+        args: Vec<String>,
+    },
+    /// MeasureTool: interpolate at points (MeasureTool's arguments)
+    Measuretool {
+        #[arg(allow_hyphen_values = true, trailing_var_arg = true)]
+        args: Vec<String>,
+    },
+    /// Print the item tree of any JBinaryData file (.bi4/.ibi4/.obi4)
+    Info { file: std::path::PathBuf },
+    /// Create links named like the DualSPHysics binaries in DIR (use it as dirbin)
+    Dropin { dir: std::path::PathBuf },
+}
 
 /// Entry point of the binary; returns the process exit code.
 pub fn main() -> i32 {
-    eprintln!("isph: not built yet");
-    1
+    let argv: Vec<String> = std::env::args().collect();
+    let called_as = argv
+        .first()
+        .and_then(|a| std::path::Path::new(a).file_name())
+        .and_then(|n| n.to_str())
+        .unwrap_or("isph")
+        .to_string();
+    if let Some((_, tool)) = TOOL_NAMES.iter().find(|(name, _)| *name == called_as) {
+        return dispatch(tool, &argv[1..]);
+    }
+    let cli = match Cli::try_parse_from(&argv) {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { 2 } else { 0 };
+        }
+    };
+    match cli.cmd {
+        None => {
+            eprintln!("isph: no subcommand given (see `isph --help`).");
+            2
+        }
+        Some(Cmd::Gencase { args }) => dispatch("gencase", &args),
+        Some(Cmd::Run { args }) => dispatch("run", &args),
+        Some(Cmd::Partvtk { args }) => dispatch("partvtk", &args),
+        Some(Cmd::Partvtkout { args }) => dispatch("partvtkout", &args),
+        Some(Cmd::Measuretool { args }) => dispatch("measuretool", &args),
+        Some(Cmd::Info { file }) => match crate::io::info::describe(&file) {
+            Ok(s) => {
+                print!("{s}");
+                0
+            }
+            Err(e) => {
+                eprintln!("*** Exception: {e}");
+                1
+            }
+        },
+        Some(Cmd::Dropin { dir }) => dropin::main(&dir),
+    }
+}
+
+fn dispatch(tool: &str, args: &[String]) -> i32 {
+    match tool {
+        "run" => run::main(args),
+        "partvtk" => partvtk::partvtk_main(args),
+        "partvtkout" => partvtk::partvtkout_main(args),
+        other => {
+            eprintln!("*** Exception: `{other}` is not built yet in this version of isph.");
+            1
+        }
+    }
 }

@@ -11,8 +11,7 @@ use rayon::prelude::*;
 use std::time::Instant;
 
 use crate::linalg::{
-    bicgstab, gmres, CsrMatrix, JacobiPreconditioner,
-    KrylovWorkspace, SolveStats, SolverOptions,
+    bicgstab, gmres, CsrMatrix, JacobiPreconditioner, KrylovWorkspace, SolveStats, SolverOptions,
 };
 use crate::sph::grid::{dot, sub, CellGrid, NeighbourList};
 use crate::sph::kernel::Kernel;
@@ -82,7 +81,9 @@ pub enum StepError {
     NonFinite { stage: &'static str, idp: u32 },
     #[error("fluid speed {speed:.3e} m/s exceeds {limit:.3e} m/s (particle Idp {idp}): the run is unstable")]
     Exploded { speed: f64, limit: f64, idp: u32 },
-    #[error("the PPE solve did not converge: relative residual {res:.3e} after {iters} iterations")]
+    #[error(
+        "the PPE solve did not converge: relative residual {res:.3e} after {iters} iterations"
+    )]
     PpeDiverged { res: f64, iters: usize },
     #[error("building the PPE failed: {0}")]
     Linalg(#[from] crate::linalg::LinalgError),
@@ -647,14 +648,8 @@ impl CpuIsph {
     /// Stage 4: Fickian shifting at r^{n+1}, reusing the neighbour list (its skin covers the
     /// motion since r*).
     pub fn shift(&mut self, dt: f64) {
-        let shifts = lind_shifting::shifts(
-            &self.kernel,
-            &self.opts,
-            &self.phys,
-            &self.p,
-            &self.nl,
-            dt,
-        );
+        let shifts =
+            lind_shifting::shifts(&self.kernel, &self.opts, &self.phys, &self.p, &self.nl, dt);
         let nb = self.p.n_bound;
         self.p.pos[nb..]
             .par_iter_mut()

@@ -9,7 +9,15 @@ use super::step::CpuIsph;
 /// A 2-D tank of width `w` drawn like a DualSPHysics DBC case (one wall layer: floor and side
 /// walls up to `wall_h`), filled with water to depth `depth`, on a dp lattice (x–z plane).
 pub fn tank_2d(w: f64, depth: f64, wall_h: f64, dp: f64) -> Case {
-    dambreak_2d(w, w, depth, wall_h, dp, 1.3, Viscosity::Laminar { nu: 1e-6 })
+    dambreak_2d(
+        w,
+        w,
+        depth,
+        wall_h,
+        dp,
+        1.3,
+        Viscosity::Laminar { nu: 1e-6 },
+    )
 }
 
 /// Like [`tank_2d`], with the water column only `col_w` wide (a dam break when < `w`).
@@ -135,7 +143,11 @@ fn hydrostatic_tank_2d_stays_at_rest_with_hydrostatic_pressure() {
         }
     }
     let l2 = (e2 / n as f64).sqrt() / (1000.0 * g * depth);
-    eprintln!("L2 = {l2:.4e}, umax/vref = {:.3e}, drift/dp = {:.3}, max PPE iters {max_iters}", umax / vref, drift / dp);
+    eprintln!(
+        "L2 = {l2:.4e}, umax/vref = {:.3e}, drift/dp = {:.3}, max PPE iters {max_iters}",
+        umax / vref,
+        drift / dp
+    );
     assert!(l2 < 0.01, "pressure L2 error {l2}");
     assert!(drift < 0.1 * dp, "drift {drift}");
     assert!(umax < 1e-3 * vref, "spurious speed {umax}");
@@ -148,26 +160,63 @@ fn debug_first_steps() {
     let case = tank_2d(w, depth, 0.35, dp);
     let mut s = solver_for(&case);
     let nb = s.p.n_bound;
-    eprintln!("case bound {} total bound {} fluid {}", s.p.n_case_bound, nb, s.p.n_fluid());
-    let nsteps: usize = std::env::var("NSTEPS").ok().and_then(|v| v.parse().ok()).unwrap_or(40);
+    eprintln!(
+        "case bound {} total bound {} fluid {}",
+        s.p.n_case_bound,
+        nb,
+        s.p.n_fluid()
+    );
+    let nsteps: usize = std::env::var("NSTEPS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(40);
     for step in 0..nsteps {
         let dt = s.next_dt();
-        let rep = match s.step(dt) { Ok(r) => r, Err(e) => { eprintln!("step {step}: {e}"); break } };
+        let rep = match s.step(dt) {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("step {step}: {e}");
+                break;
+            }
+        };
         let mut umax = (0.0f64, 0usize);
         for i in nb..s.p.len() {
             let u = s.p.vel[i];
             let m = (u[0] * u[0] + u[2] * u[2]).sqrt();
-            if m > umax.0 { umax = (m, i); }
+            if m > umax.0 {
+                umax = (m, i);
+            }
         }
         let i = umax.1;
-        eprintln!("step {step} dt {dt:.2e} iters {:?} fs {} unc {} umax {:.3e} at {:?} D={:.3} p={:.1}",
-            rep.ppe.map(|p| (p.iterations, p.rel_residual)), rep.n_free_surface, rep.n_uncorrected, umax.0, s.p.pos[i], s.div_pos()[i], s.p.press[i]);
+        eprintln!(
+            "step {step} dt {dt:.2e} iters {:?} fs {} unc {} umax {:.3e} at {:?} D={:.3} p={:.1}",
+            rep.ppe.map(|p| (p.iterations, p.rel_residual)),
+            rep.n_free_surface,
+            rep.n_uncorrected,
+            umax.0,
+            s.p.pos[i],
+            s.div_pos()[i],
+            s.p.press[i]
+        );
         if step == 0 || step + 1 == nsteps {
             // Column at x = 0.25: pressure vs exact.
-            let mut col: Vec<(f64, f64, f64)> = (0..s.p.len()).filter(|&j| (s.p.pos[j][0] - 0.25).abs() < 0.5 * dp)
-                .map(|j| (s.p.pos[j][2], s.p.press[j], s.div_pos().get(j).copied().unwrap_or(-1.0))).collect();
+            let mut col: Vec<(f64, f64, f64)> = (0..s.p.len())
+                .filter(|&j| (s.p.pos[j][0] - 0.25).abs() < 0.5 * dp)
+                .map(|j| {
+                    (
+                        s.p.pos[j][2],
+                        s.p.press[j],
+                        s.div_pos().get(j).copied().unwrap_or(-1.0),
+                    )
+                })
+                .collect();
             col.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
-            for (z, p, d) in col { eprintln!("  z {z:.4} p {p:9.2} exact {:9.2} D {d:.3}", 9810.0 * (depth - z)); }
+            for (z, p, d) in col {
+                eprintln!(
+                    "  z {z:.4} p {p:9.2} exact {:9.2} D {d:.3}",
+                    9810.0 * (depth - z)
+                );
+            }
         }
     }
 }
@@ -181,13 +230,34 @@ fn debug_corner_particle() {
     let dt = s.next_dt();
     s.step(dt).unwrap();
     let nb = s.p.n_bound;
-    let i = (nb..s.p.len()).find(|&i| (s.p.pos[i][0] - 0.4875).abs() < 1e-3 && (s.p.pos[i][2] - 0.25).abs() < 1e-3).unwrap();
-    eprintln!("particle {i} pos {:?} vel {:?} p {} D {}", s.p.pos[i], s.p.vel[i], s.p.press[i], s.div_pos()[i]);
+    let i = (nb..s.p.len())
+        .find(|&i| (s.p.pos[i][0] - 0.4875).abs() < 1e-3 && (s.p.pos[i][2] - 0.25).abs() < 1e-3)
+        .unwrap();
+    eprintln!(
+        "particle {i} pos {:?} vel {:?} p {} D {}",
+        s.p.pos[i],
+        s.p.vel[i],
+        s.p.press[i],
+        s.div_pos()[i]
+    );
     for j in 0..s.p.len() {
         let d = crate::sph::grid::sub(&s.p.pos[j], &s.p.pos[i]);
-        let r = (d[0]*d[0]+d[2]*d[2]).sqrt();
+        let r = (d[0] * d[0] + d[2] * d[2]).sqrt();
         if r < s.kernel.support && j != i {
-            eprintln!("  j {j:4} {} dx {:+.4} dz {:+.4} p {:9.2} hydro {:9.2}", if j < s.p.n_case_bound {"wall "} else if j < nb {"dummy"} else {"fluid"}, d[0], d[2], s.p.press[j], -9810.0*d[2]);
+            eprintln!(
+                "  j {j:4} {} dx {:+.4} dz {:+.4} p {:9.2} hydro {:9.2}",
+                if j < s.p.n_case_bound {
+                    "wall "
+                } else if j < nb {
+                    "dummy"
+                } else {
+                    "fluid"
+                },
+                d[0],
+                d[2],
+                s.p.press[j],
+                -9810.0 * d[2]
+            );
         }
     }
 }
@@ -195,12 +265,46 @@ fn debug_corner_particle() {
 #[test]
 #[ignore]
 fn debug_dambreak() {
-    let dp: f64 = std::env::var("DP").ok().and_then(|v| v.parse().ok()).unwrap_or(0.02);
-    let tmax: f64 = std::env::var("TMAX").ok().and_then(|v| v.parse().ok()).unwrap_or(0.8);
-    let case = dambreak_2d(4.0, 1.0, 2.0, 3.0, dp, std::f64::consts::SQRT_2, Viscosity::Artificial { alpha: 0.02 });
+    let dp: f64 = std::env::var("DP")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0.02);
+    let tmax: f64 = std::env::var("TMAX")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0.8);
+    let case = dambreak_2d(
+        4.0,
+        1.0,
+        2.0,
+        3.0,
+        dp,
+        std::f64::consts::SQRT_2,
+        Viscosity::Artificial { alpha: 0.02 },
+    );
     let mut s = solver_for(&case);
-    eprintln!("nu {:.3e} fluid {} bound {}", case.nu(), s.p.n_fluid(), s.p.n_bound);
-    let exp = [(0.092031603,1.128),(0.190699774,1.244),(0.266343115,1.464),(0.32214447,1.695),(0.368058691,1.903),(0.413950339,2.123),(0.446591422,2.365),(0.495801354,2.584),(0.521851016,2.804),(0.56462754,3.034),(0.594018059,3.219),(0.636591422,3.462),(0.669255079,3.704),(0.70214447,3.9)];
+    eprintln!(
+        "nu {:.3e} fluid {} bound {}",
+        case.nu(),
+        s.p.n_fluid(),
+        s.p.n_bound
+    );
+    let exp = [
+        (0.092031603, 1.128),
+        (0.190699774, 1.244),
+        (0.266343115, 1.464),
+        (0.32214447, 1.695),
+        (0.368058691, 1.903),
+        (0.413950339, 2.123),
+        (0.446591422, 2.365),
+        (0.495801354, 2.584),
+        (0.521851016, 2.804),
+        (0.56462754, 3.034),
+        (0.594018059, 3.219),
+        (0.636591422, 3.462),
+        (0.669255079, 3.704),
+        (0.70214447, 3.9),
+    ];
     let t0 = std::time::Instant::now();
     let mut next = 0usize;
     let mut iters = 0usize;
@@ -209,18 +313,33 @@ fn debug_dambreak() {
     let (mut se, mut maxe) = (0.0f64, 0.0f64);
     while s.time < tmax {
         let dt = s.next_dt();
-        let rep = match s.step(dt) { Ok(r) => r, Err(e) => { eprintln!("t {}: {e}", s.time); break } };
+        let rep = match s.step(dt) {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("t {}: {e}", s.time);
+                break;
+            }
+        };
         iters += rep.ppe.map(|p| p.iterations).unwrap_or(0);
         nsteps += 1;
         times += rep.timings;
         if next < exp.len() && s.time >= exp[next].0 {
             let nb = s.p.n_bound;
-            let front = (nb..s.p.len()).filter(|&i| s.p.pos[i][2] < 0.03 + 1e-9).map(|i| s.p.pos[i][0]).fold(0.0, f64::max);
+            let front = (nb..s.p.len())
+                .filter(|&i| s.p.pos[i][2] < 0.03 + 1e-9)
+                .map(|i| s.p.pos[i][0])
+                .fold(0.0, f64::max);
             let e = front - exp[next].1;
-            se += e * e; maxe = maxe.max(e.abs());
+            se += e * e;
+            maxe = maxe.max(e.abs());
             eprintln!("t {:.3} front {front:.3} exp {:.3} err {e:+.3} dt {dt:.2e} avg iters {:.1} umax {:.2}", s.time, exp[next].1, iters as f64 / nsteps as f64, rep.max_speed);
             next += 1;
         }
     }
-    eprintln!("steps {nsteps} wall {:.1}s  rms {:.3} max {:.3}  {times:?}", t0.elapsed().as_secs_f64(), (se / next.max(1) as f64).sqrt(), maxe);
+    eprintln!(
+        "steps {nsteps} wall {:.1}s  rms {:.3} max {:.3}  {times:?}",
+        t0.elapsed().as_secs_f64(),
+        (se / next.max(1) as f64).sqrt(),
+        maxe
+    );
 }

@@ -13,5 +13,8 @@ pub struct Forces {
 
 /// Computes Ace and Vor for the particles `idx`.
 pub fn compute(_ctx: &PartCtx<'_>, idx: &[usize]) -> Forces {
-    Forces { ace: vec![[0.0; 3]; idx.len()], vor: vec![[0.0; 3]; idx.len()] }
+    Forces {
+        ace: vec![[0.0; 3]; idx.len()],
+        vor: vec![[0.0; 3]; idx.len()],
+    }
 }

@@ -117,7 +117,11 @@ pub fn write_run_csv(
         f,
         "#RunName;Rcode-VersionInfo;DateTime;Np;TSimul;TSeg;TTotal;MemCpu;MemGpu;MemGpuCells;Steps;GPIPS;PhysicalTime;PartFiles;PartsOut;MaxParticles;MaxCells;Hardware;RunMode;Configuration;Nbound;Nfixed;Dp;H;PartsOutRho;PartsOutVel"
     )?;
-    let tseg = if phys_time > 0.0 { tsim / phys_time } else { 0.0 };
+    let tseg = if phys_time > 0.0 {
+        tsim / phys_time
+    } else {
+        0.0
+    };
     writeln!(
         f,
         "{run_name};{version};{date};{};{tsim:.3};{tseg:.3};{ttotal:.3};0;0;0;{};;{phys_time:.6};{last_part};{};{};0;{hardware};Cells2h - ISPH;{config};{};{};{dp};{h};0;0",

@@ -149,7 +149,8 @@ pub enum RunError {
 /// Set by Ctrl-C: the loop writes the current PART and stops.
 pub fn interrupt_flag() -> Arc<AtomicBool> {
     static FLAG: std::sync::OnceLock<Arc<AtomicBool>> = std::sync::OnceLock::new();
-    FLAG.get_or_init(|| Arc::new(AtomicBool::new(false))).clone()
+    FLAG.get_or_init(|| Arc::new(AtomicBool::new(false)))
+        .clone()
 }
 
 fn now_string() -> String {
@@ -161,7 +162,12 @@ fn now_string() -> String {
     let days = (secs / 86400) as i64;
     let (y, m, d) = civil_from_days(days);
     let s = secs % 86400;
-    format!("{d:02}-{m:02}-{y:04} {:02}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60)
+    format!(
+        "{d:02}-{m:02}-{y:04} {:02}:{:02}:{:02}",
+        s / 3600,
+        (s / 60) % 60,
+        s % 60
+    )
 }
 
 /// Days since 1970-01-01 to a proleptic Gregorian date (Howard Hinnant's algorithm).
@@ -223,7 +229,10 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
     log.line(APP_NAME);
     log.line(&"=".repeat(APP_NAME.len()));
     log.line(&format!("[Initialising JSphCpuSingle (ISPH)  {date}]"));
-    log.line(&format!("ProgramFile=\"{}\"", std::env::args().next().unwrap_or_default()));
+    log.line(&format!(
+        "ProgramFile=\"{}\"",
+        std::env::args().next().unwrap_or_default()
+    ));
     log.line(&format!("XmlFile=\"{}.xml\"", cfg.case.display()));
     log.line(&format!("OutputDir=\"{}\"", cfg.dirout.display()));
     log.line(&format!("OutputDataDir=\"{}\"", data_dir.display()));
@@ -240,7 +249,10 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
         restart_from(&mut solver, pb)?;
         cpart = pb.first.unwrap_or(pb.begin);
     }
-    log.line(&format!("Loaded particles: {}", thousands(case.pos.len() as u64)));
+    log.line(&format!(
+        "Loaded particles: {}",
+        thousands(case.pos.len() as u64)
+    ));
     log.line(&format!(
         "MapRealPos(final)=({:.6},{:.6},{:.6})-({:.6},{:.6},{:.6})",
         case.map_pos_min[0],
@@ -258,9 +270,8 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
         "Viscosity=\"Laminar (Morris 1997), nu={:.6e} m^2/s{}\"",
         case.nu(),
         match case.params.viscosity {
-            crate::case::Viscosity::Artificial { alpha } => format!(
-                " converted from artificial alpha={alpha} (nu = alpha h c0 / (2(d+2)))"
-            ),
+            crate::case::Viscosity::Artificial { alpha } =>
+                format!(" converted from artificial alpha={alpha} (nu = alpha h c0 / (2(d+2)))"),
             _ => String::new(),
         }
     ));
@@ -271,14 +282,20 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
         opts.krylov, opts.precond, opts.tol, opts.max_iter
     ));
     log.line(&format!("FreeSurfaceThreshold={}", opts.fs_threshold));
-    log.line(&format!("WallBoundary=\"Adami et al. 2012 extrapolation, {:?}\"", opts.slip));
+    log.line(&format!(
+        "WallBoundary=\"Adami et al. 2012 extrapolation, {:?}\"",
+        opts.slip
+    ));
     log.line(&format!(
         "WallDummiesGenerated={} (completing the kernel support behind the walls)",
         thousands(n_dummies as u64)
     ));
     log.line(&format!("CaseNp={}", thousands(case.pos.len() as u64)));
     log.line(&format!("CaseNbound={}", thousands(case.n_bound() as u64)));
-    log.line(&format!("CaseNfluid={}", thousands(solver.p.n_fluid() as u64)));
+    log.line(&format!(
+        "CaseNfluid={}",
+        thousands(solver.p.n_fluid() as u64)
+    ));
     log.line(&format!("Dp={}", case.dp));
     log.line(&format!("KernelH={:.6}", case.h));
     log.line(&format!("KernelSize={:.6}", 2.0 * case.h));
@@ -300,8 +317,13 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
         p0.file_stem().and_then(|s| s.to_str()).unwrap_or("Part"),
         thousands((solver.p.n_case_bound + solver.p.n_fluid()) as u64)
     ));
-    log.line(&format!("[Initialising simulation ({code})  {}]", now_string()));
-    log.line("PART   PartTime   TotalSteps   Steps    Particles    PPE-iters   Time/Sec   Finish time");
+    log.line(&format!(
+        "[Initialising simulation ({code})  {}]",
+        now_string()
+    ));
+    log.line(
+        "PART   PartTime   TotalSteps   Steps    Particles    PPE-iters   Time/Sec   Finish time",
+    );
     log.line("=====  =========  ===========  =======  ===========  ==========  =========  ===================");
 
     let mut steps_csv = StepsCsv::create(&cfg.dirout).map_err(|e| RunError::Os {
@@ -347,11 +369,7 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
         let stop = interrupted.load(Ordering::SeqCst);
         let dt = solver.next_dt();
         let t0 = Instant::now();
-        let result = if stop {
-            None
-        } else {
-            Some(solver.step(dt))
-        };
+        let result = if stop { None } else { Some(solver.step(dt)) };
         match result {
             Some(Ok(rep)) => {
                 let (iters, res) = rep
@@ -422,7 +440,11 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
                 summary.particles_out += gone.len() as u64;
             }
             let elapsed = t_sim.elapsed().as_secs_f64();
-            let rate = if solver.time > 0.0 { elapsed / solver.time } else { 0.0 };
+            let rate = if solver.time > 0.0 {
+                elapsed / solver.time
+            } else {
+                0.0
+            };
             let row = format!(
                 "{:05}  {:9.6}  {:>11}  {:>7}  {:>11}  {:>10.1}  {:9.2}  {}",
                 cpart,
@@ -476,23 +498,50 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
     log.line("");
     log.line(&format!(
         "[Simulation {}  {}]",
-        if summary.interrupted { "INTERRUPTED" } else { "finished" },
+        if summary.interrupted {
+            "INTERRUPTED"
+        } else {
+            "finished"
+        },
         now_string()
     ));
-    log.line(&format!("Particles of simulation (initial)....: {}", thousands((solver.p.n_case_bound + summary.n_fluid) as u64)));
-    log.line(&format!("Excluded particles...................: {}", thousands(summary.particles_out)));
-    log.line(&format!("Total Runtime........................: {:.6} sec.", summary.wall_seconds));
-    log.line(&format!("Simulation Runtime...................: {tsim:.6} sec."));
+    log.line(&format!(
+        "Particles of simulation (initial)....: {}",
+        thousands((solver.p.n_case_bound + summary.n_fluid) as u64)
+    ));
+    log.line(&format!(
+        "Excluded particles...................: {}",
+        thousands(summary.particles_out)
+    ));
+    log.line(&format!(
+        "Total Runtime........................: {:.6} sec.",
+        summary.wall_seconds
+    ));
+    log.line(&format!(
+        "Simulation Runtime...................: {tsim:.6} sec."
+    ));
     if solver.time > 0.0 {
-        log.line(&format!("Runtime per physical second..........: {:.6} sec.", tsim / solver.time));
+        log.line(&format!(
+            "Runtime per physical second..........: {:.6} sec.",
+            tsim / solver.time
+        ));
     }
-    log.line(&format!("Steps per second.....................: {:.6}", summary.steps as f64 / tsim.max(1e-12)));
-    log.line(&format!("Steps of simulation..................: {}", thousands(summary.steps)));
+    log.line(&format!(
+        "Steps per second.....................: {:.6}",
+        summary.steps as f64 / tsim.max(1e-12)
+    ));
+    log.line(&format!(
+        "Steps of simulation..................: {}",
+        thousands(summary.steps)
+    ));
     log.line(&format!(
         "PPE iterations per step (mean)........: {:.2}",
         summary.ppe_iterations as f64 / summary.steps.max(1) as f64
     ));
-    log.line(&format!("PART files...........................: {}", cpart + 1));
+    log.line(&format!(
+        "PART files...........................: {}",
+        cpart + 1
+    ));
     log.line("");
     log.line("[Output files]");
     log.line("- Part_Head.ibi4....: Header of simulation data with mk blocks.");
@@ -520,7 +569,12 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
         cpart,
         summary.particles_out,
         &format!("CPU {} threads", rayon::current_num_threads()),
-        &format!("{} - {}D - ISPH - {:?}", case.name, case.dim(), case.params.kernel),
+        &format!(
+            "{} - {}D - ISPH - {:?}",
+            case.name,
+            case.dim(),
+            case.params.kernel
+        ),
         case.n_bound() as u64,
         case.count_of(crate::case::BlockKind::Fixed),
         case.dp,
@@ -538,7 +592,12 @@ fn finish_estimate(remaining: f64) -> String {
     let s = secs as u64;
     let (y, m, d) = civil_from_days((s / 86400) as i64);
     let t = s % 86400;
-    format!("{d:02}-{m:02}-{y:04} {:02}:{:02}:{:02}", t / 3600, (t / 60) % 60, t % 60)
+    format!(
+        "{d:02}-{m:02}-{y:04} {:02}:{:02}:{:02}",
+        t / 3600,
+        (t / 60) % 60,
+        t % 60
+    )
 }
 
 /// `-partbegin`: positions, velocities and pressures from one of our PARTs (keyed by Idp);

@@ -12,7 +12,11 @@ use crate::io::{
 };
 use crate::sph::state::Particles;
 
-pub const APP_NAME: &str = concat!("isph v", env!("CARGO_PKG_VERSION"), " (ISPH, DualSPHysics 5.4 formats)");
+pub const APP_NAME: &str = concat!(
+    "isph v",
+    env!("CARGO_PKG_VERSION"),
+    " (ISPH, DualSPHysics 5.4 formats)"
+);
 
 /// Writes the files of one run folder; remembers what the appendable files need.
 pub struct OutputSet {
@@ -148,7 +152,10 @@ impl OutputSet {
             case_nfluid: header.case_nfluid,
             extra: Vec::new(),
         };
-        PartOut::create(&data_dir.join(io::partout::partout_file_name(0)), &out_header)?;
+        PartOut::create(
+            &data_dir.join(io::partout::partout_file_name(0)),
+            &out_header,
+        )?;
         let mut info_header = header.clone();
         info_header.run_code = run_code.into();
         info_header.date = date.into();

@@ -207,9 +207,11 @@ mod tests {
         (0..pos.len())
             .map(|i| {
                 let mut v: Vec<u32> = (0..pos.len())
-                    .filter(|&j| j != i && {
-                        let d = sub(&pos[i], &pos[j]);
-                        dot(&d, &d) < r * r
+                    .filter(|&j| {
+                        j != i && {
+                            let d = sub(&pos[i], &pos[j]);
+                            dot(&d, &d) < r * r
+                        }
                     })
                     .map(|j| j as u32)
                     .collect();
@@ -224,7 +226,9 @@ mod tests {
         // Pseudo-random points in 3-D and in the x–z plane.
         let mut s = 12345u64;
         let mut rnd = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
         for dim2 in [false, true] {

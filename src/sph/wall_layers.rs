@@ -83,7 +83,11 @@ pub fn generate(
         if *g == FLUID {
             *g = WET;
             let l = l as i64;
-            queue.push_back([l % dims[0], (l / dims[0]) % dims[1], l / (dims[0] * dims[1])]);
+            queue.push_back([
+                l % dims[0],
+                (l / dims[0]) % dims[1],
+                l / (dims[0] * dims[1]),
+            ]);
         }
     }
     while let Some(k) = queue.pop_front() {
@@ -120,7 +124,11 @@ pub fn generate(
     let in_grid = |k: &[i64; 3]| (0..3).all(|a| k[a] >= 0 && k[a] < dims[a]);
     let unlin = |l: usize| -> [i64; 3] {
         let l = l as i64;
-        [l % dims[0], (l / dims[0]) % dims[1], l / (dims[0] * dims[1])]
+        [
+            l % dims[0],
+            (l / dims[0]) % dims[1],
+            l / (dims[0] * dims[1]),
+        ]
     };
     // Wet nodes that see a wall particle within the support.
     let near_wall: Vec<usize> = (0..total)
@@ -222,7 +230,9 @@ mod tests {
             assert!(row >= 21, "floor layer {layer} has {row} nodes");
         }
         // Nothing above the walls' tops except small caps next to them (no phantom lid).
-        let lid = d.iter().filter(|(p, _)| p[2] > 2.0 + 1e-9 && p[0] > 0.35 && p[0] < 1.65);
+        let lid = d
+            .iter()
+            .filter(|(p, _)| p[2] > 2.0 + 1e-9 && p[0] > 0.35 && p[0] < 1.65);
         assert_eq!(lid.count(), 0);
     }
 
@@ -241,7 +251,10 @@ mod tests {
         }
         let d = generate(&pos, nb, dp, 3.0 * dp * 0.99, true);
         // Only the wall's open ends (where wet nodes reach past them) may get anything.
-        let under = d.iter().filter(|(p, _)| p[0] > -0.25 && p[0] < 2.25).count();
+        let under = d
+            .iter()
+            .filter(|(p, _)| p[0] > -0.25 && p[0] < 2.25)
+            .count();
         assert_eq!(under, 0, "{d:?}");
     }
 }

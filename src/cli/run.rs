@@ -1,0 +1,319 @@
+//! `isph run` / `DualSPHysics5.4CPU_linux64`: DualSPHysics's command line (formats.md §4.3)
+//! plus our `-isph_*` options.
+
+use std::path::PathBuf;
+
+use super::args::{self, Opt, Token};
+use crate::isph::options::{KrylovKind, Laplacian, Precond, ShiftForm, SlipMode};
+use crate::run::{self, PartBegin, RunConfig};
+
+pub const HELP: &str = "\
+Usage: isph run [case [dirout]] [options]     (also: DualSPHysics5.4CPU_linux64 ...)
+  case      GenCase output without extension (<case>.xml + <case>.bi4)
+  dirout    output folder (default: current folder)
+DualSPHysics options understood:
+  -name <case> -dirout <dir> -dirdataout <dir> -runname <name>
+  -cpu -gpu[:id] -ompthreads:<n> -tmax:<t> -tout:<t> -cfl:<c> -nsteps:<n>
+  -partbegin:<begin>[:<first>] <dir>   restart from <dir>/Part_<begin>.bi4
+  -sv:<formats> -svres[:0/1] -svtimers -nortimes ...  accepted (binx output is always written)
+  WCSPH formulation options (-dbc -mdbc -verlet -symplectic -ddt ... -shifting ...) are
+  accepted with a warning: the projection method replaces them.
+ISPH options (ours):
+  -isph_fs:<D>          free-surface threshold on the position divergence (2-D 1.5, 3-D 2.4)
+  -isph_shift:none|lind[:A]|cs[:C]   shifting form (default lind:2)
+  -isph_laplacian:standard|schwaiger (default schwaiger)
+  -isph_slip:wall|noslip|freeslip     wall velocity seen by the fluid (default from SlipMode)
+  -isph_solver:bicgstab|gmres  -isph_precond:jacobi|amg|auto  -isph_tol:<t> -isph_maxiter:<n>
+  -isph_dt:<dt>         fixed time step
+  -quiet -noprogress
+";
+
+/// Options whose value is the next argument.
+const WITH_VALUE: &[&str] = &["name", "dirout", "dirdataout", "runname", "partbegin"];
+
+/// WCSPH formulation switches: accepted for drop-in scripts, meaningless for ISPH.
+const WCSPH_ONLY: &[&str] = &[
+    "dbc",
+    "mdbc",
+    "mdbc_noslip",
+    "mdbc_freeslip",
+    "symplectic",
+    "verlet",
+    "wendland",
+    "cubic",
+    "viscoart",
+    "viscolam",
+    "viscolamsps",
+    "viscoboundfactor",
+    "ddt",
+    "ddtvalue",
+    "ddtramp",
+    "shifting",
+    "cellmode",
+    "cellfixed",
+    "stable",
+    "rhopout",
+    "ftpause",
+];
+
+/// Accepted and without effect on our output (binx + info are always written).
+const OUTPUT_ONLY: &[&str] = &[
+    "sv",
+    "svres",
+    "svtimers",
+    "svdomainvtk",
+    "svnormals",
+    "svpips",
+    "saveposdouble",
+    "svextraparts",
+    "createdirs",
+    "csvsep",
+    "nortimes",
+    "svsteps",
+    "restartchrono",
+    "toutx",
+];
+
+pub fn main(argv: &[String]) -> i32 {
+    match parse(argv) {
+        Ok(Parsed::Help) => {
+            print!("{HELP}");
+            0
+        }
+        Ok(Parsed::Run(cfg, threads)) => {
+            if let Some(n) = threads {
+                // Only the first pool configuration counts; a second call is harmless.
+                let _ = rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build_global();
+            }
+            install_ctrlc();
+            match run::run(&cfg) {
+                Ok(s) if s.interrupted => {
+                    eprintln!("*** Interrupted: PART {} written.", s.last_part);
+                    1
+                }
+                Ok(_) => 0,
+                Err(e) => {
+                    eprintln!("*** Exception: {e}");
+                    eprintln!("Finished execution (code=1).");
+                    1
+                }
+            }
+        }
+        Err(msg) => {
+            eprintln!("*** Exception: {msg}");
+            eprintln!("Finished execution (code=1).");
+            1
+        }
+    }
+}
+
+fn install_ctrlc() {
+    let flag = run::interrupt_flag();
+    // Failing to install the handler only loses the graceful Ctrl-C.
+    let _ = ctrlc::set_handler(move || {
+        flag.store(true, std::sync::atomic::Ordering::SeqCst);
+    });
+}
+
+pub enum Parsed {
+    Help,
+    Run(RunConfig, Option<usize>),
+}
+
+fn num(o: &Opt, i: usize) -> Result<f64, String> {
+    o.arg(i)
+        .and_then(|s| s.trim().parse::<f64>().ok())
+        .ok_or_else(|| format!("Option '{}': a number was expected.", o.text))
+}
+
+pub fn parse(argv: &[String]) -> Result<Parsed, String> {
+    let toks = args::parse(argv, WITH_VALUE).map_err(|e| e.message)?;
+    let mut positional: Vec<String> = Vec::new();
+    let mut case: Option<PathBuf> = None;
+    let mut dirout: Option<PathBuf> = None;
+    let mut cfg = RunConfig::new(&PathBuf::new(), &PathBuf::new());
+    let mut threads = None;
+    for t in toks {
+        let o = match t {
+            Token::Positional(p) => {
+                positional.push(p);
+                continue;
+            }
+            Token::Opt(o) => o,
+        };
+        let key = o.key.as_str();
+        match key {
+            "h" | "help" | "-help" => return Ok(Parsed::Help),
+            "name" => case = o.value.clone().map(PathBuf::from),
+            "dirout" => dirout = o.value.clone().map(PathBuf::from),
+            "dirdataout" => {
+                cfg.dirdataout = PathBuf::from(o.value.clone().unwrap_or_default());
+            }
+            "runname" => {}
+            "cpu" => {}
+            "gpu" => {
+                eprintln!("*** WARNING: the GPU backend is not built yet; running on the CPU.")
+            }
+            "ompthreads" => threads = Some(num(&o, 0)? as usize).filter(|n| *n > 0),
+            "tmax" => cfg.tmax = Some(num(&o, 0)?),
+            "tout" => cfg.tout = Some(num(&o, 0)?),
+            "cfl" => cfg.cfl = Some(num(&o, 0)?),
+            "nsteps" => cfg.nsteps = Some(num(&o, 0)? as u64),
+            "partbegin" => {
+                let begin = num(&o, 0)? as u32;
+                let first = if o.arg(1).is_some() {
+                    Some(num(&o, 1)? as u32)
+                } else {
+                    None
+                };
+                let dir = o
+                    .value
+                    .clone()
+                    .ok_or_else(|| "Option -partbegin needs the folder of the PART.".to_string())?;
+                cfg.partbegin = Some(PartBegin {
+                    begin,
+                    first,
+                    dir: PathBuf::from(dir),
+                });
+            }
+            "quiet" => cfg.quiet = true,
+            "noprogress" => cfg.progress = false,
+            "isph_fs" => cfg.isph.fs_threshold = Some(num(&o, 0)?),
+            "isph_tol" => cfg.isph.tol = Some(num(&o, 0)?),
+            "isph_maxiter" => cfg.isph.max_iter = Some(num(&o, 0)? as usize),
+            "isph_dt" => cfg.isph.dt_fixed = Some(num(&o, 0)?),
+            "isph_shift" => {
+                cfg.isph.shift = Some(match o.arg(0).unwrap_or("").to_ascii_lowercase().as_str() {
+                    "none" | "0" => ShiftForm::None,
+                    "lind" => ShiftForm::Lind(if o.arg(1).is_some() { num(&o, 1)? } else { 2.0 }),
+                    "cs" => {
+                        ShiftForm::ConstantCs(if o.arg(1).is_some() { num(&o, 1)? } else { 0.5 })
+                    }
+                    _ => {
+                        return Err(format!(
+                            "Option '{}': expected none, lind[:A] or cs[:C].",
+                            o.text
+                        ))
+                    }
+                })
+            }
+            "isph_laplacian" => {
+                cfg.isph.laplacian =
+                    Some(match o.arg(0).unwrap_or("").to_ascii_lowercase().as_str() {
+                        "standard" => Laplacian::Standard,
+                        "schwaiger" => Laplacian::Schwaiger,
+                        _ => {
+                            return Err(format!(
+                                "Option '{}': expected standard or schwaiger.",
+                                o.text
+                            ))
+                        }
+                    })
+            }
+            "isph_slip" => {
+                cfg.isph.slip = Some(match o.arg(0).unwrap_or("").to_ascii_lowercase().as_str() {
+                    "wall" | "none" => SlipMode::WallVelocity,
+                    "noslip" => SlipMode::NoSlip,
+                    "freeslip" => SlipMode::FreeSlip,
+                    _ => {
+                        return Err(format!(
+                            "Option '{}': expected wall, noslip or freeslip.",
+                            o.text
+                        ))
+                    }
+                })
+            }
+            "isph_solver" => {
+                cfg.isph.krylov = Some(match o.arg(0).unwrap_or("").to_ascii_lowercase().as_str() {
+                    "bicgstab" => KrylovKind::BiCgStab,
+                    "gmres" => KrylovKind::Gmres,
+                    _ => return Err(format!("Option '{}': expected bicgstab or gmres.", o.text)),
+                })
+            }
+            "isph_precond" => {
+                cfg.isph.precond =
+                    Some(match o.arg(0).unwrap_or("").to_ascii_lowercase().as_str() {
+                        "jacobi" => Precond::Jacobi,
+                        "amg" => Precond::Amg,
+                        "auto" => Precond::Auto,
+                        _ => {
+                            return Err(format!(
+                                "Option '{}': expected jacobi, amg or auto.",
+                                o.text
+                            ))
+                        }
+                    })
+            }
+            k if WCSPH_ONLY.contains(&k) => eprintln!(
+                "*** WARNING: option '{}' configures the WCSPH scheme and is ignored by ISPH.",
+                o.text
+            ),
+            k if OUTPUT_ONLY.contains(&k) => {}
+            _ => {
+                return Err(format!(
+                    "Parameter \"{}\" unrecognised or invalid. (Level cfg:0, Parameter:{})",
+                    o.text, o.text
+                ))
+            }
+        }
+    }
+    let mut pos = positional.into_iter();
+    if case.is_none() {
+        case = pos.next().map(PathBuf::from);
+    }
+    if dirout.is_none() {
+        dirout = pos.next().map(PathBuf::from);
+    }
+    if let Some(extra) = pos.next() {
+        return Err(format!("Unexpected argument \"{extra}\"."));
+    }
+    let Some(case) = case else {
+        return Ok(Parsed::Help);
+    };
+    cfg.case = case;
+    cfg.dirout = dirout.unwrap_or_else(|| PathBuf::from("."));
+    cfg.command_line = argv.join(" ");
+    Ok(Parsed::Run(cfg, threads))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn s(v: &[&str]) -> Vec<String> {
+        v.iter().map(|x| x.to_string()).collect()
+    }
+
+    #[test]
+    fn parses_a_dualsphysics_example_line() {
+        let Ok(Parsed::Run(c, th)) = parse(&s(&[
+            "CaseDambreak_out/CaseDambreak",
+            "CaseDambreak_out",
+            "-svres",
+            "-cpu",
+            "-ompthreads:2",
+            "-tmax:0.5",
+            "-partbegin:10:12",
+            "prev/data",
+            "-isph_precond:amg",
+        ])) else {
+            panic!("not a run");
+        };
+        assert_eq!(c.case, PathBuf::from("CaseDambreak_out/CaseDambreak"));
+        assert_eq!(c.dirout, PathBuf::from("CaseDambreak_out"));
+        assert_eq!(th, Some(2));
+        assert_eq!(c.tmax, Some(0.5));
+        let pb = c.partbegin.unwrap();
+        assert_eq!((pb.begin, pb.first), (10, Some(12)));
+        assert_eq!(c.isph.precond, Some(Precond::Amg));
+    }
+
+    #[test]
+    fn rejects_unknown_options_and_bad_numbers() {
+        assert!(parse(&s(&["c", "-tmax:abc"])).is_err());
+        assert!(parse(&s(&["c", "-nosuchoption"])).is_err());
+        assert!(matches!(parse(&s(&[])), Ok(Parsed::Help)));
+    }
+}
