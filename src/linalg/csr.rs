@@ -215,6 +215,56 @@ impl CsrMatrix {
         self.par_rows_into(y, |_, c, v| row_dot(c, v, x));
     }
 
+    /// `y += α A x`.
+    pub fn spmv_add(&self, alpha: f64, x: &[f64], y: &mut [f64]) {
+        assert_eq!(x.len(), self.ncols, "spmv_add: x length");
+        assert_eq!(y.len(), self.nrows, "spmv_add: y length");
+        let body = |base: usize, ys: &mut [f64]| {
+            for (o, yi) in ys.iter_mut().enumerate() {
+                let (c, v) = self.row(base + o);
+                *yi += alpha * row_dot(c, v, x);
+            }
+        };
+        if self.nnz() < PAR_MIN * 8 {
+            body(0, y);
+        } else {
+            y.par_chunks_mut(ROW_CHUNK)
+                .enumerate()
+                .for_each(|(k, ys)| body(k * ROW_CHUNK, ys));
+        }
+    }
+
+    /// Returns `diag(s) · A` (row `i` scaled by `s[i]`).
+    pub fn row_scaled(&self, s: &[f64]) -> CsrMatrix {
+        assert_eq!(s.len(), self.nrows, "row_scaled: s length");
+        let mut m = self.clone();
+        let rp = &self.row_ptr;
+        if self.nnz() < PAR_MIN * 8 {
+            for (i, &si) in s.iter().enumerate() {
+                m.values[rp[i]..rp[i + 1]].iter_mut().for_each(|v| *v *= si);
+            }
+        } else {
+            // rows are contiguous: split values by row blocks
+            let mut rest = &mut m.values[..];
+            let mut pieces = Vec::with_capacity(self.nrows.div_ceil(ROW_CHUNK));
+            for k in 0..self.nrows.div_ceil(ROW_CHUNK) {
+                let (lo, hi) = (k * ROW_CHUNK, ((k + 1) * ROW_CHUNK).min(self.nrows));
+                let (a, b) = rest.split_at_mut(rp[hi] - rp[lo]);
+                pieces.push((lo, hi, a));
+                rest = b;
+            }
+            pieces.into_par_iter().for_each(|(lo, hi, vals)| {
+                let base = rp[lo];
+                for i in lo..hi {
+                    vals[rp[i] - base..rp[i + 1] - base]
+                        .iter_mut()
+                        .for_each(|v| *v *= s[i]);
+                }
+            });
+        }
+        m
+    }
+
     /// `r = b − A x`.
     pub fn residual(&self, b: &[f64], x: &[f64], r: &mut [f64]) {
         assert_eq!(b.len(), self.nrows, "residual: b length");

@@ -1,5 +1,400 @@
-//! placeholder
-#[derive(Debug, Clone, Default)]
-pub struct AmgOptions;
-pub struct AmgPreconditioner;
-pub enum Smoother {}
+//! Smoothed-aggregation algebraic multigrid (Vaněk, Mandel & Brezina 1996, "Algebraic
+//! multigrid by smoothed aggregation for second and fourth order elliptic problems",
+//! Computing 56), used as a preconditioner for BiCGSTAB.
+//!
+//! Setup per level: strength graph ([`strength`]) → greedy aggregation ([`aggregate`]) →
+//! tentative prolongator `T` → smoothed `P = (I − ω D⁻¹A) T`, `ω = 4/(3ρ(D⁻¹A))`
+//! ([`prolong`]) → Galerkin coarse matrix `A_c = Pᵀ A P`. The PPE matrix is non-symmetric
+//! but close to a symmetric M-matrix, so the restriction is `R = Pᵀ` (stored explicitly so
+//! restriction is a row-parallel SpMV); a Petrov–Galerkin `R` built from `Aᵀ` would double
+//! the setup for little gain on near-symmetric rows. Coarsening stops at
+//! [`AmgOptions::max_coarse`] unknowns (dense LU there) or when it stalls.
+//!
+//! Rows are first rescaled ([`RowScaling`]) so that all diagonals are positive: the raw PPE
+//! has negative Laplacian diagonals next to +1 identity/interpolation rows, and a Galerkin
+//! product mixing rows of opposite sign is meaningless. The preconditioner applied to `r` is
+//! `V(S r)` where `S` is that row scaling and `V` the V-cycle for `S A` — still a fixed linear
+//! map, as BiCGSTAB requires.
+//!
+//! Apply: one V-cycle, `pre_sweeps`/`post_sweeps` parallel smoothing steps (damped Jacobi
+//! with `ω = 4/(3ρ)` by default, or Chebyshev). Everything row-parallel goes through rayon;
+//! aggregation and the transpose are sequential O(nnz) passes.
+
+mod aggregate;
+mod coarse;
+mod prolong;
+mod smoother;
+mod strength;
+#[cfg(test)]
+mod tests;
+
+pub use smoother::Smoother;
+
+use crate::linalg::{CsrMatrix, LinalgError, Preconditioner};
+use coarse::CoarseSolver;
+use nalgebra::DVector;
+use smoother::{smooth, SmoothData};
+use std::sync::Mutex;
+use std::time::Instant;
+
+/// How rows are rescaled before the hierarchy is built.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RowScaling {
+    /// Multiply rows with a negative diagonal by −1 (no copy if all are positive).
+    Sign,
+    /// Divide every row by its |diagonal| (unit diagonal: every equation weighs the same in
+    /// the Galerkin product).
+    Diagonal,
+}
+
+/// AMG parameters. Defaults were chosen by measurement on the PPE-like test matrix
+/// (see the crate's benchmark notes).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AmgOptions {
+    /// Strength threshold θ in `|a_ij a_ji| ≥ θ² |a_ii a_jj|`.
+    pub theta: f64,
+    /// Stop coarsening at or below this many unknowns.
+    pub max_coarse: usize,
+    /// Maximum number of levels (including the finest).
+    pub max_levels: usize,
+    /// Largest coarsest level solved by dense LU; bigger ones get `coarse_sweeps` sweeps.
+    pub max_direct: usize,
+    pub coarse_sweeps: usize,
+    pub smoother: Smoother,
+    pub pre_sweeps: usize,
+    pub post_sweeps: usize,
+    /// `true`: smoothed aggregation; `false`: plain (unsmoothed) aggregation, `P = T`.
+    pub smooth_prolongator: bool,
+    /// Power iterations for ρ(D⁻¹A).
+    pub power_iterations: usize,
+    pub row_scaling: RowScaling,
+}
+
+impl Default for AmgOptions {
+    fn default() -> Self {
+        AmgOptions {
+            theta: 0.08,
+            max_coarse: 500,
+            max_levels: 25,
+            max_direct: 2000,
+            coarse_sweeps: 20,
+            smoother: Smoother::default(),
+            pre_sweeps: 1,
+            post_sweeps: 1,
+            smooth_prolongator: true,
+            power_iterations: 10,
+            row_scaling: RowScaling::Sign,
+        }
+    }
+}
+
+struct Level {
+    a: CsrMatrix,
+    /// `1/a_ii`, 0 where the diagonal vanishes.
+    inv_diag: Vec<f64>,
+    rho: f64,
+    /// `(P, R = Pᵀ)` to the next level; `None` on the coarsest.
+    transfer: Option<(CsrMatrix, CsrMatrix)>,
+}
+
+#[derive(Default)]
+struct LevelScratch {
+    t: Vec<f64>,
+    u: Vec<f64>,
+    bc: Vec<f64>,
+    xc: Vec<f64>,
+}
+
+struct Scratch {
+    scaled_r: Vec<f64>,
+    levels: Vec<LevelScratch>,
+    dense: DVector<f64>,
+}
+
+/// Summary of a hierarchy.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AmgInfo {
+    pub level_rows: Vec<usize>,
+    pub level_nnz: Vec<usize>,
+    /// Wall-clock setup time.
+    pub setup_seconds: f64,
+}
+
+impl AmgInfo {
+    /// Σ nnz(A_l) / nnz(A_0): memory and per-cycle cost relative to one fine SpMV.
+    pub fn operator_complexity(&self) -> f64 {
+        let f = *self.level_nnz.first().unwrap_or(&0);
+        if f == 0 {
+            return 1.0;
+        }
+        self.level_nnz.iter().sum::<usize>() as f64 / f as f64
+    }
+}
+
+/// A smoothed-aggregation hierarchy; apply = one V-cycle. Rebuild it whenever the matrix
+/// changes (every time step).
+pub struct AmgPreconditioner {
+    levels: Vec<Level>,
+    coarse: CoarseSolver,
+    row_scale: Option<Vec<f64>>,
+    opts: AmgOptions,
+    scratch: Mutex<Scratch>,
+    info: AmgInfo,
+}
+
+impl std::fmt::Debug for AmgPreconditioner {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("AmgPreconditioner")
+            .field("info", &self.info)
+            .finish()
+    }
+}
+
+fn safe_inv_or_zero(v: f64) -> f64 {
+    let r = 1.0 / v;
+    if v.is_normal() && r.is_finite() {
+        r
+    } else {
+        0.0
+    }
+}
+
+impl AmgPreconditioner {
+    /// Builds the hierarchy for the square matrix `a`. Degenerate input is accepted: an empty
+    /// matrix gives a no-op, zero-diagonal rows are left untouched by the smoother.
+    pub fn new(a: &CsrMatrix, opts: &AmgOptions) -> Result<Self, LinalgError> {
+        if a.nrows() != a.ncols() {
+            return Err(LinalgError::NotSquare {
+                nrows: a.nrows(),
+                ncols: a.ncols(),
+            });
+        }
+        let t0 = Instant::now();
+        let d0 = a.diag();
+        let row_scale: Option<Vec<f64>> = match opts.row_scaling {
+            RowScaling::Sign if d0.iter().any(|&d| d < 0.0) => Some(
+                d0.iter()
+                    .map(|&d| if d < 0.0 { -1.0 } else { 1.0 })
+                    .collect(),
+            ),
+            RowScaling::Sign => None,
+            RowScaling::Diagonal => Some(
+                d0.iter()
+                    .map(|&d| {
+                        let r = safe_inv_or_zero(d.abs());
+                        if r == 0.0 {
+                            1.0
+                        } else {
+                            r
+                        }
+                    })
+                    .collect(),
+            ),
+        };
+        let mut al = match &row_scale {
+            Some(s) => a.row_scaled(s),
+            None => a.clone(),
+        };
+        let mut levels = Vec::new();
+        loop {
+            let d = al.diag();
+            let inv_diag: Vec<f64> = d.iter().map(|&v| safe_inv_or_zero(v)).collect();
+            let rho = prolong::spectral_radius(&al, &inv_diag, opts.power_iterations);
+            let n = al.nrows();
+            let last = n <= opts.max_coarse || levels.len() + 1 >= opts.max_levels.max(1);
+            let mut next = None;
+            if !last {
+                let s = strength::strength_graph(&al, &d, opts.theta);
+                let (agg, nagg) = aggregate::aggregate(&s);
+                if nagg > 0 && (nagg as f64) < 0.9 * n as f64 {
+                    let t = prolong::tentative(&agg, nagg);
+                    let p = if opts.smooth_prolongator {
+                        prolong::smoothed(&al, &inv_diag, &t, &agg, 4.0 / (3.0 * rho))
+                    } else {
+                        t
+                    };
+                    let r = p.transpose();
+                    let ac = r.matmul(&al.matmul(&p)?)?;
+                    next = Some((ac, p, r));
+                }
+            }
+            match next {
+                Some((ac, p, r)) => {
+                    levels.push(Level {
+                        a: std::mem::replace(&mut al, ac),
+                        inv_diag,
+                        rho,
+                        transfer: Some((p, r)),
+                    });
+                }
+                None => {
+                    levels.push(Level {
+                        a: al,
+                        inv_diag,
+                        rho,
+                        transfer: None,
+                    });
+                    break;
+                }
+            }
+        }
+        let coarse = CoarseSolver::new(
+            &levels.last().expect("at least one level").a,
+            opts.max_direct,
+            opts.coarse_sweeps,
+        );
+        let scratch = Scratch {
+            scaled_r: vec![0.0; if row_scale.is_some() { a.nrows() } else { 0 }],
+            levels: levels
+                .iter()
+                .map(|l| {
+                    let n = l.a.nrows();
+                    let nc = l.transfer.as_ref().map_or(0, |(p, _)| p.ncols());
+                    LevelScratch {
+                        t: vec![0.0; n],
+                        u: vec![0.0; n],
+                        bc: vec![0.0; nc],
+                        xc: vec![0.0; nc],
+                    }
+                })
+                .collect(),
+            dense: DVector::zeros(0),
+        };
+        let info = AmgInfo {
+            level_rows: levels.iter().map(|l| l.a.nrows()).collect(),
+            level_nnz: levels.iter().map(|l| l.a.nnz()).collect(),
+            setup_seconds: t0.elapsed().as_secs_f64(),
+        };
+        Ok(AmgPreconditioner {
+            levels,
+            coarse,
+            row_scale,
+            opts: *opts,
+            scratch: Mutex::new(scratch),
+            info,
+        })
+    }
+
+    pub fn info(&self) -> &AmgInfo {
+        &self.info
+    }
+
+    fn new_scratch(&self) -> Scratch {
+        Scratch {
+            scaled_r: vec![0.0; self.row_scale.as_ref().map_or(0, |s| s.len())],
+            levels: self
+                .levels
+                .iter()
+                .map(|l| {
+                    let n = l.a.nrows();
+                    let nc = l.transfer.as_ref().map_or(0, |(p, _)| p.ncols());
+                    LevelScratch {
+                        t: vec![0.0; n],
+                        u: vec![0.0; n],
+                        bc: vec![0.0; nc],
+                        xc: vec![0.0; nc],
+                    }
+                })
+                .collect(),
+            dense: DVector::zeros(0),
+        }
+    }
+
+    /// One V-cycle on level `l` for `A_l x = b` from a zero initial guess.
+    fn cycle(
+        &self,
+        l: usize,
+        b: &[f64],
+        x: &mut [f64],
+        sc: &mut [LevelScratch],
+        dense: &mut DVector<f64>,
+    ) {
+        let lev = &self.levels[l];
+        let sd = SmoothData {
+            a: &lev.a,
+            inv_diag: &lev.inv_diag,
+            rho: lev.rho,
+        };
+        let (s, rest) = sc.split_first_mut().expect("scratch per level");
+        let Some((p, r)) = &lev.transfer else {
+            if !self.coarse.solve(b, x, dense) {
+                let sweeps = match self.coarse {
+                    CoarseSolver::Sweeps(k) => k,
+                    _ => 1,
+                };
+                smooth(
+                    &self.opts.smoother,
+                    &sd,
+                    b,
+                    x,
+                    sweeps,
+                    true,
+                    &mut s.t,
+                    &mut s.u,
+                );
+            }
+            return;
+        };
+        let sm = &self.opts.smoother;
+        smooth(
+            sm,
+            &sd,
+            b,
+            x,
+            self.opts.pre_sweeps,
+            true,
+            &mut s.t,
+            &mut s.u,
+        );
+        if self.opts.pre_sweeps == 0 {
+            crate::linalg::vecops::copy(b, &mut s.t);
+        } else {
+            lev.a.residual(b, x, &mut s.t);
+        }
+        r.spmv(&s.t, &mut s.bc);
+        self.cycle(l + 1, &s.bc, &mut s.xc, rest, dense);
+        p.spmv_add(1.0, &s.xc, x);
+        smooth(
+            sm,
+            &sd,
+            b,
+            x,
+            self.opts.post_sweeps,
+            false,
+            &mut s.t,
+            &mut s.u,
+        );
+    }
+
+    fn apply_with(&self, r: &[f64], z: &mut [f64], sc: &mut Scratch) {
+        let Scratch {
+            scaled_r,
+            levels,
+            dense,
+        } = sc;
+        match &self.row_scale {
+            Some(s) => {
+                crate::linalg::vecops::hadamard(s, r, scaled_r);
+                self.cycle(0, scaled_r, z, levels, dense);
+            }
+            None => self.cycle(0, r, z, levels, dense),
+        }
+    }
+}
+
+impl Preconditioner for AmgPreconditioner {
+    /// `z = V(S r)`. Uses the preallocated scratch; if another thread holds it, a temporary
+    /// one is allocated (never blocks).
+    fn apply(&self, r: &[f64], z: &mut [f64]) {
+        if self.levels[0].a.nrows() == 0 {
+            return;
+        }
+        match self.scratch.try_lock() {
+            Ok(mut g) => self.apply_with(r, z, &mut g),
+            Err(_) => {
+                let mut sc = self.new_scratch();
+                self.apply_with(r, z, &mut sc);
+            }
+        }
+    }
+}

@@ -1,0 +1,109 @@
+//! Jacobi- vs AMG-preconditioned BiCGSTAB on the PPE-like point-cloud matrix.
+//! Run with `cargo test --release --test linalg_bench -- --ignored --nocapture`.
+//! Environment: `LINALG_BENCH_SIZES` (default "20000,80000,320000"), `LINALG_BENCH_DIM` (2),
+//! `LINALG_BENCH_THETA`, `LINALG_BENCH_JACOBI` (0 to skip Jacobi).
+
+use isph::linalg::testmat::{self, sph_like, PointCloudOptions};
+use isph::linalg::*;
+use std::time::Instant;
+
+fn env<T: std::str::FromStr>(k: &str) -> Option<T> {
+    std::env::var(k).ok().and_then(|v| v.parse().ok())
+}
+
+#[test]
+#[ignore]
+fn bench_jacobi_vs_amg() {
+    let sizes: Vec<usize> = std::env::var("LINALG_BENCH_SIZES")
+        .unwrap_or_else(|_| "20000,80000,320000".into())
+        .split(',')
+        .filter_map(|s| s.trim().parse().ok())
+        .collect();
+    let dim: usize = env("LINALG_BENCH_DIM").unwrap_or(2);
+    let mut amg_opts = AmgOptions::default();
+    if let Some(t) = env("LINALG_BENCH_THETA") {
+        amg_opts.theta = t;
+    }
+    if let Some(k) = env::<usize>("LINALG_BENCH_CHEB") {
+        amg_opts.smoother = Smoother::Chebyshev {
+            degree: k,
+            ratio: 30.0,
+        };
+    }
+    if let Some(w) = env::<f64>("LINALG_BENCH_OMEGA") {
+        amg_opts.smoother = Smoother::Jacobi { omega: Some(w) };
+    }
+    if env::<usize>("LINALG_BENCH_DIAGSCALE") == Some(1) {
+        amg_opts.row_scaling = isph::linalg::amg::RowScaling::Diagonal;
+    }
+    if env::<usize>("LINALG_BENCH_PLAIN") == Some(1) {
+        amg_opts.smooth_prolongator = false;
+    }
+    let jacobi = env::<usize>("LINALG_BENCH_JACOBI").unwrap_or(1) != 0;
+    let threads = rayon::current_num_threads();
+    println!("threads {threads}, dim {dim}, amg {amg_opts:?}");
+    let opts = SolverOptions {
+        tol: 1e-5,
+        max_iter: 5000,
+        ..Default::default()
+    };
+    let mut ws = KrylovWorkspace::new();
+    for &n in &sizes {
+        let t = Instant::now();
+        let mut po = PointCloudOptions {
+            dim,
+            ..Default::default()
+        };
+        if let Some(w) = env::<usize>("LINALG_BENCH_WALLS") {
+            po.interpolation_walls = w != 0;
+        }
+        if let Some(j) = env::<f64>("LINALG_BENCH_JITTER") {
+            po.jitter = j;
+        }
+        let mut sys = sph_like(n, &po);
+        if env::<usize>("LINALG_BENCH_POISSON") == Some(1) {
+            let m = (n as f64).sqrt() as usize;
+            sys.a = testmat::poisson_2d(m, m);
+            sys.b = (0..m * m)
+                .map(|i| ((i * 7919) % 1000) as f64 / 500.0 - 1.0)
+                .collect();
+        }
+        let tb = t.elapsed().as_secs_f64();
+        let a = &sys.a;
+        println!(
+            "n {} nnz/row {:.1} (build {:.3}s)",
+            a.nrows(),
+            a.nnz() as f64 / a.nrows() as f64,
+            tb
+        );
+        if jacobi {
+            let t = Instant::now();
+            let jac = JacobiPreconditioner::new(a);
+            let ts = t.elapsed().as_secs_f64();
+            let mut x = vec![0.0; a.nrows()];
+            let t = Instant::now();
+            let st = bicgstab(a, &jac, &sys.b, &mut x, &opts, &mut ws);
+            let tsol = t.elapsed().as_secs_f64();
+            println!(
+                "  jacobi: setup {ts:.4}s solve {tsol:.3}s iters {} rel {:.2e} {:?}",
+                st.iterations, st.rel_residual, st.status
+            );
+        }
+        let t = Instant::now();
+        let amg = AmgPreconditioner::new(a, &amg_opts).unwrap();
+        let ts = t.elapsed().as_secs_f64();
+        let mut x = vec![0.0; a.nrows()];
+        let t = Instant::now();
+        let st = bicgstab(a, &amg, &sys.b, &mut x, &opts, &mut ws);
+        let tsol = t.elapsed().as_secs_f64();
+        let info = amg.info();
+        println!(
+            "  amg:    setup {ts:.4}s solve {tsol:.3}s iters {} rel {:.2e} {:?} levels {:?} opc {:.2}",
+            st.iterations,
+            st.rel_residual,
+            st.status,
+            info.level_rows,
+            info.operator_complexity()
+        );
+    }
+}
