@@ -94,7 +94,7 @@ impl IsphOptions {
             laplacian: Laplacian::Schwaiger,
             krylov: KrylovKind::BiCgStab,
             precond: Precond::Auto,
-            amg_threshold: 200_000,
+            amg_threshold: 4_096,
             tol: 1e-5,
             max_iter: 1000,
             cfl: 0.2,

@@ -11,7 +11,8 @@ use rayon::prelude::*;
 use std::time::Instant;
 
 use crate::linalg::{
-    bicgstab, gmres, CsrMatrix, JacobiPreconditioner, KrylovWorkspace, SolveStats, SolverOptions,
+    bicgstab, gmres, AmgOptions, AmgPreconditioner, CsrMatrix, JacobiPreconditioner,
+    KrylovWorkspace, SolveStats, SolverOptions,
 };
 use crate::sph::grid::{dot, sub, CellGrid, NeighbourList};
 use crate::sph::kernel::Kernel;
@@ -701,10 +702,10 @@ impl CpuIsph {
     }
 }
 
-/// The AMG hierarchy for this step's matrix, or None when it cannot be built.
-fn build_amg(_a: &CsrMatrix) -> Option<JacobiPreconditioner> {
-    // Replaced by linalg::AmgPreconditioner once it lands on main.
-    None
+/// The AMG hierarchy for this step's matrix, or None when it cannot be built (the caller
+/// then falls back to Jacobi).
+fn build_amg(a: &CsrMatrix) -> Option<AmgPreconditioner> {
+    AmgPreconditioner::new(a, &AmgOptions::default()).ok()
 }
 
 #[inline]

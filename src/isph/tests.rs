@@ -343,3 +343,55 @@ fn debug_dambreak() {
         maxe
     );
 }
+
+#[test]
+#[ignore]
+fn debug_spmv_speed() {
+    let case = dambreak_2d(
+        4.0,
+        1.0,
+        2.0,
+        3.0,
+        0.02,
+        std::f64::consts::SQRT_2,
+        Viscosity::Artificial { alpha: 0.02 },
+    );
+    let mut s = solver_for(&case);
+    let dt = s.next_dt();
+    s.advect(dt);
+    s.build_neighbours();
+    s.boundary_sweep();
+    s.fluid_sweep();
+    s.predict(dt);
+    let t = std::time::Instant::now();
+    let (a, b) = s.assemble_ppe(dt).unwrap();
+    eprintln!(
+        "assemble {:.3} ms, n {} nnz {}",
+        t.elapsed().as_secs_f64() * 1e3,
+        a.nrows(),
+        a.nnz()
+    );
+    let mut y = vec![0.0; a.nrows()];
+    let t = std::time::Instant::now();
+    for _ in 0..100 {
+        a.spmv(&b, &mut y);
+    }
+    eprintln!("spmv {:.3} ms", t.elapsed().as_secs_f64() * 10.0);
+    let t = std::time::Instant::now();
+    let press0 = s.p.press.clone();
+    let st = s.solve_ppe(&a, &b).unwrap();
+    eprintln!(
+        "solve jacobi {:.3} ms {:?}",
+        t.elapsed().as_secs_f64() * 1e3,
+        st
+    );
+    s.p.press = press0;
+    s.opts.precond = super::options::Precond::Amg;
+    let t = std::time::Instant::now();
+    let st = s.solve_ppe(&a, &b).unwrap();
+    eprintln!(
+        "solve amg {:.3} ms {:?}",
+        t.elapsed().as_secs_f64() * 1e3,
+        st
+    );
+}
