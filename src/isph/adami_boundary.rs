@@ -26,6 +26,15 @@ pub struct BoundarySweep {
     pub shepard: Vec<f64>,
     /// Velocity the fluid sees at the wall particle (depends on the slip mode).
     pub vel: Vec<[f64; 3]>,
+    /// Wet wall particles count in the fluid's position divergence (the free-surface indicator);
+    /// dry ones do not, so a surface particle next to a wall that rises above the water is still
+    /// detected as free surface (3-D tank edges would otherwise see a near-full support). Every
+    /// wall particle with fluid in reach still takes part in the correction matrix, the PPE and
+    /// the pressure gradient. A wall particle is dry when it sticks
+    /// out above the free surface: all its fluid neighbours lie below it (against gravity) and
+    /// its own position divergence is at or below the free-surface threshold. Walls under a
+    /// thin film (fluid above them) stay wet, so the film still feels the floor.
+    pub active: Vec<bool>,
 }
 
 /// Boundary sweep at the intermediate positions: Shepard sums and mirrored velocities.
@@ -39,29 +48,41 @@ pub fn sweep(
     vol_fluid: f64,
     nl: &NeighbourList,
     slip: SlipMode,
+    vol_bound: f64,
+    fs_threshold: f64,
+    up: [f64; 3],
     out: &mut BoundarySweep,
 ) {
     use rayon::prelude::*;
     out.shepard.resize(n_bound, 0.0);
     out.vel.resize(n_bound, [0.0; 3]);
+    out.active.resize(n_bound, false);
     out.shepard
         .par_iter_mut()
         .zip(out.vel.par_iter_mut())
+        .zip(out.active.par_iter_mut())
         .enumerate()
-        .for_each(|(b, (sw, ub))| {
+        .for_each(|(b, ((sw, ub), act))| {
             let mut s = 0.0;
             let mut u = [0.0; 3];
+            let mut div = 0.0;
+            let mut fluid_above = false;
             for &j in nl.of(b) {
                 let j = j as usize;
-                if j < n_bound {
-                    continue;
-                }
                 let d = sub(&pos[b], &pos[j]);
                 let r2 = dot(&d, &d);
                 if r2 >= kernel.support2 {
                     continue;
                 }
-                let w = vol_fluid * kernel.w(r2.sqrt());
+                let r = r2.sqrt();
+                if j < n_bound {
+                    div -= vol_bound * kernel.fp(r) * r2;
+                    continue;
+                }
+                div -= vol_fluid * kernel.fp(r) * r2;
+                // d = r_b − r_f, so the fluid is above when d·up < 0.
+                fluid_above |= dot(&d, &up) < -0.2 * kernel.h;
+                let w = vol_fluid * kernel.w(r);
                 s += w;
                 let uj = vel_fluid[j];
                 for a in 0..3 {
@@ -69,6 +90,7 @@ pub fn sweep(
                 }
             }
             *sw = s;
+            *act = s > 0.0 && (fluid_above || div > fs_threshold);
             let vw = wall_vel[b];
             if s <= 0.0 {
                 *ub = vw;

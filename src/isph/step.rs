@@ -119,6 +119,8 @@ pub struct CpuIsph {
     pub ref_speed: f64,
     /// Gravity-wave speed √(|g| H) of the initial fluid column (0 without gravity).
     pub wave_speed: f64,
+    /// Unit vector against gravity (zero without gravity: then every wall is "below").
+    up: [f64; 3],
     // Scratch reused every step.
     pos_star: Vec<[f64; 3]>,
     u_star: Vec<[f64; 3]>,
@@ -141,6 +143,15 @@ impl CpuIsph {
         let g = dot(&phys.gravity, &phys.gravity).sqrt();
         let depth = if zmax > zmin { zmax - zmin } else { phys.dp };
         let wave_speed = (g * depth).sqrt();
+        let up = if g > 0.0 {
+            [
+                -phys.gravity[0] / g,
+                -phys.gravity[1] / g,
+                -phys.gravity[2] / g,
+            ]
+        } else {
+            [0.0; 3]
+        };
         let ref_speed = wave_speed.max(umax).max(1e-3);
         CpuIsph {
             wall_vel: p.vel[..nb].to_vec(),
@@ -153,6 +164,7 @@ impl CpuIsph {
             nstep: 0,
             ref_speed,
             wave_speed,
+            up,
             pos_star: Vec::new(),
             u_star: Vec::new(),
             nl: NeighbourList::default(),
@@ -277,6 +289,9 @@ impl CpuIsph {
             self.phys.vol_fluid,
             &self.nl,
             self.opts.slip,
+            self.phys.vol_bound,
+            self.opts.fs_threshold,
+            self.up,
             &mut self.bsweep,
         );
     }
@@ -322,19 +337,25 @@ impl CpuIsph {
                     }
                     let fp = k.fp(r2.sqrt());
                     let (vj, nuj) = if j < nb { (vb, nu_b) } else { (vf, nu) };
-                    d -= vj * fp * r2;
-                    correction::add_outer(&mut m, -vj * fp, &rij);
-                    let f = fp * r2 / (r2 + eta2);
-                    for a in 0..3 {
-                        sg[a] += vj * fp * rij[a];
-                        fr2[a] += vj * f * rij[a] * rij[a];
-                    }
                     if nuj > 0.0 {
+                        let f = fp * r2 / (r2 + eta2);
                         let uj = this.vel_seen(j);
                         let c = 2.0 * nuj * vj * f;
                         for a in 0..3 {
                             av[a] += c * (ui[a] - uj[a]);
                         }
+                    }
+                    if j < nb && this.bsweep.shepard[j] <= 0.0 {
+                        continue;
+                    }
+                    if j >= nb || this.bsweep.active[j] {
+                        d -= vj * fp * r2;
+                    }
+                    correction::add_outer(&mut m, -vj * fp, &rij);
+                    let f = fp * r2 / (r2 + eta2);
+                    for a in 0..3 {
+                        sg[a] += vj * fp * rij[a];
+                        fr2[a] += vj * f * rij[a] * rij[a];
                     }
                 }
                 let (l, ok) = correction::invert(&m, dim2);
@@ -413,7 +434,7 @@ impl CpuIsph {
             if i < nb {
                 let s = self.bsweep.shepard[i];
                 row.push((i, 1.0));
-                if s > 0.0 {
+                if self.bsweep.shepard[i] > 0.0 {
                     for &j in nl.of(i) {
                         let j = j as usize;
                         if j < nb {
@@ -442,6 +463,9 @@ impl CpuIsph {
             let tau = if schwaiger { self.fsweep.tau[i] } else { 1.0 };
             for &j in nl.of(i) {
                 let j = j as usize;
+                if j < nb && self.bsweep.shepard[j] <= 0.0 {
+                    continue;
+                }
                 let rij = sub(&pos[i], &pos[j]);
                 let r2 = dot(&rij, &rij);
                 if r2 >= k.support2 || r2 < 1e-18 {
@@ -466,7 +490,7 @@ impl CpuIsph {
             .map(|i| {
                 if i < nb {
                     let s = self.bsweep.shepard[i];
-                    if s <= 0.0 {
+                    if self.bsweep.shepard[i] <= 0.0 {
                         return 0.0;
                     }
                     let ga = sub(&g, &self.wall_acc[i]);
@@ -494,6 +518,9 @@ impl CpuIsph {
                 let mut div = 0.0;
                 for &j in nl.of(i) {
                     let j = j as usize;
+                    if j < nb && self.bsweep.shepard[j] <= 0.0 {
+                        continue;
+                    }
                     let rij = sub(&pos[i], &pos[j]);
                     let r2 = dot(&rij, &rij);
                     if r2 >= k.support2 || r2 < 1e-18 {
@@ -585,15 +612,27 @@ impl CpuIsph {
         let nl = &self.nl;
         let fs = &self.fsweep;
         let ustar = &self.u_star;
+        let shepard = &self.bsweep.shepard;
+        let wall_vel = &self.wall_vel;
+        let clamp2 = 0.25 * self.phys.dp * self.phys.dp;
         let new_vel: Vec<[f64; 3]> = (nb..n)
             .into_par_iter()
             .map(|i| {
                 let l = &fs.lmat[i];
                 let mut gp = [0.0; 3];
+                let mut nearest = (clamp2, usize::MAX);
                 for &j in nl.of(i) {
                     let j = j as usize;
                     let rij = sub(&pos[i], &pos[j]);
                     let r2 = dot(&rij, &rij);
+                    if j < nb {
+                        if r2 < nearest.0 {
+                            nearest = (r2, j);
+                        }
+                        if shepard[j] <= 0.0 {
+                            continue;
+                        }
+                    }
                     if r2 >= k.support2 || r2 < 1e-18 {
                         continue;
                     }
@@ -607,6 +646,20 @@ impl CpuIsph {
                 let mut u = ustar[i];
                 for a in 0..3 {
                     u[a] -= dt * (gp[a] / rho0 - g[a]);
+                }
+                // Non-penetration: a particle closer than dp/2 to a wall particle loses the
+                // velocity component towards it (spec §4.8, with the direction to the nearest
+                // wall particle standing in for the wall normal).
+                if nearest.1 != usize::MAX && nearest.0 > 1e-24 {
+                    let k = nearest.1;
+                    let rn = nearest.0.sqrt();
+                    let nrm = scale(&sub(&pos[i], &pos[k]), 1.0 / rn);
+                    let w = dot(&sub(&u, &wall_vel[k]), &nrm);
+                    if w < 0.0 {
+                        for a in 0..3 {
+                            u[a] -= w * nrm[a];
+                        }
+                    }
                 }
                 u
             })

@@ -157,7 +157,11 @@ fn hydrostatic_tank_2d_stays_at_rest_with_hydrostatic_pressure() {
 #[ignore]
 fn debug_first_steps() {
     let (w, depth, dp) = (0.5, 0.25, 0.0125);
-    let case = tank_2d(w, depth, 0.35, dp);
+    let case = if std::env::var("DIM3").is_ok() {
+        tank_3d(0.12, 0.1, 0.13, 0.01)
+    } else {
+        tank_2d(w, depth, 0.35, dp)
+    };
     let mut s = solver_for(&case);
     let nb = s.p.n_bound;
     eprintln!(
@@ -394,4 +398,84 @@ fn debug_spmv_speed() {
         t.elapsed().as_secs_f64() * 1e3,
         st
     );
+}
+
+/// A 3-D box tank (one wall layer: floor and four sides) of base `w`×`w`, water to `depth`.
+pub fn tank_3d(w: f64, depth: f64, wall_h: f64, dp: f64) -> Case {
+    let mut c = tank_2d(w, depth, wall_h, dp);
+    let n = (w / dp).round() as i64;
+    let nz = (wall_h / dp).round() as i64;
+    let nd = (depth / dp).round() as i64;
+    let mut pos = Vec::new();
+    for i in 0..=n {
+        for j in 0..=n {
+            for k in 0..=nz {
+                if k == 0 || i == 0 || i == n || j == 0 || j == n {
+                    pos.push([i as f64 * dp, j as f64 * dp, k as f64 * dp]);
+                }
+            }
+        }
+    }
+    let nb = pos.len();
+    for i in 1..n {
+        for j in 1..n {
+            for k in 1..=nd {
+                pos.push([i as f64 * dp, j as f64 * dp, k as f64 * dp]);
+            }
+        }
+    }
+    let np = pos.len();
+    let mass = c.rhop0 * dp * dp * dp;
+    c.name = "Tank3D".into();
+    c.data2d = false;
+    c.massbound = mass;
+    c.massfluid = mass;
+    c.blocks[0].count = nb as u32;
+    c.blocks[1].begin = nb as u32;
+    c.blocks[1].count = (np - nb) as u32;
+    c.idp = (0..np as u32).collect();
+    c.pos = pos;
+    c.vel = vec![[0.0; 3]; np];
+    c.rhop = vec![c.rhop0 as f32; np];
+    c.case_pos_max = [w, w, wall_h];
+    c.map_pos_min = [-1.0, -1.0, -1.0];
+    c.map_pos_max = [w + 1.0, w + 1.0, 2.0 * wall_h];
+    c
+}
+
+/// The 3-D version of the hydrostatic check, with the same targets (spec/isph.md §13.1).
+#[test]
+fn hydrostatic_tank_3d_stays_at_rest_with_hydrostatic_pressure() {
+    let (w, depth, dp) = (0.12, 0.1, 0.01);
+    let case = tank_3d(w, depth, 0.13, dp);
+    let mut s = solver_for(&case);
+    let nb = s.p.n_bound;
+    let start: Vec<[f64; 3]> = s.p.pos[nb..].to_vec();
+    let g = 9.81;
+    let vref = (g * depth).sqrt();
+    while s.time < 1.0 - 1e-12 {
+        let dt = s.next_dt().min(1.0 - s.time);
+        s.step(dt).expect("step");
+    }
+    let (mut e2, mut n, mut umax, mut drift) = (0.0, 0usize, 0.0f64, 0.0f64);
+    for (off, i) in (nb..s.p.len()).enumerate() {
+        let r = s.p.pos[i];
+        let u = s.p.vel[i];
+        umax = umax.max((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt());
+        let d = crate::sph::grid::sub(&r, &start[off]);
+        drift = drift.max(crate::sph::grid::dot(&d, &d).sqrt());
+        if r[2] < depth - 3.0 * dp {
+            e2 += (s.p.press[i] - 1000.0 * g * (depth - r[2])).powi(2);
+            n += 1;
+        }
+    }
+    let l2 = (e2 / n as f64).sqrt() / (1000.0 * g * depth);
+    eprintln!(
+        "3-D: L2 = {l2:.4e}, umax/vref = {:.3e}, drift/dp = {:.3}",
+        umax / vref,
+        drift / dp
+    );
+    assert!(l2 < 0.01, "pressure L2 error {l2}");
+    assert!(drift < 0.1 * dp, "drift {drift}");
+    assert!(umax < 1e-3 * vref, "spurious speed {umax}");
 }
