@@ -1,0 +1,173 @@
+//! Rounded shapes: `drawcylinder` and `drawsphere`.
+//!
+//! GenCase's tolerances for curved shapes are not published (`setdpctes`); the rules here were
+//! calibrated on the real fixtures: a node is *inside* when its exact distance to the axis/centre is
+//! ≤ r; the *surface* is the band |d − r| ≤ `BAND`·dp (covers: the plane band within the disk
+//! r + band). `full` = inside ∪ surface, `face` = surface, `solid` = inside. A non-zero cylinder
+//! `mask` hides parts (1 = first cover, 2 = second cover, 4 = tube) and draws the surface only.
+
+use super::boxes::layers;
+use super::{Engine, Mode};
+use crate::error::Result;
+use crate::xml::Element;
+
+/// Half width of the surface band, in dp.
+const BAND: f64 = 0.41;
+/// Half thickness of a cylinder cover, in dp.
+const COVER: f64 = 0.5;
+
+fn points(en: &Engine, e: &Element, n: usize) -> Result<Vec<[f64; 3]>> {
+    let pts: Vec<&Element> = e.active_elements().filter(|c| c.name == "point").collect();
+    if pts.len() != n {
+        return Err(en.ctx.err(e, format!("expected {n} <point> child element(s), found {}", pts.len())));
+    }
+    let mut out = Vec::new();
+    for p in pts {
+        en.ctx.check_attrs(p, &["x", "y", "z"])?;
+        out.push(en.mat().apply(en.ctx.xyz(p, Some(0.0))?));
+    }
+    Ok(out)
+}
+
+/// Parse a cylinder mask: a plain number is the raw bit set; `a | b` lists part indices 1, 2, 3.
+fn parse_mask(en: &Engine, e: &Element) -> Result<u8> {
+    let Some(m) = e.attr("mask") else { return Ok(0) };
+    if m.contains('|') {
+        let mut bits = 0u8;
+        for w in m.split('|') {
+            match w.trim() {
+                "1" => bits |= 1,
+                "2" => bits |= 2,
+                "3" => bits |= 4,
+                w => return Err(en.ctx.err(e, format!("mask part '{w}' is invalid (expected 1, 2 or 3)"))),
+            }
+        }
+        return Ok(bits);
+    }
+    let v = en.ctx.int(e, "mask")?;
+    if !(0..=7).contains(&v) {
+        return Err(en.ctx.err(e, format!("mask {v} is invalid (expected 0..7)")));
+    }
+    Ok(v as u8)
+}
+
+/// Visit the nodes of the index bounding box of [lo, hi] (world coordinates).
+fn for_nodes(en: &mut Engine, lo: [f64; 3], hi: [f64; 3], mut f: impl FnMut([f64; 3]) -> bool) {
+    let dom = en.dom;
+    let mut r = [(0usize, 0usize); 3];
+    for ax in 0..3 {
+        let a = ((lo[ax] - dom.origin[ax]) / dom.dp).floor();
+        let b = ((hi[ax] - dom.origin[ax]) / dom.dp).ceil();
+        match dom.clamp(ax, a, b) {
+            Some(x) => r[ax] = x,
+            None => return,
+        }
+    }
+    for i in r[0].0..=r[0].1 {
+        for j in r[1].0..=r[1].1 {
+            for k in r[2].0..=r[2].1 {
+                if f(dom.pos([i, j, k])) {
+                    let l = dom.lin(i, j, k);
+                    en.put(l);
+                }
+            }
+        }
+    }
+}
+
+/// `<drawcylinder radius mask>` with two `<point>` (axis end centres) and optional `<layers>`.
+pub(super) fn draw_cylinder(en: &mut Engine, e: &Element) -> Result<()> {
+    en.ctx.check_attrs(e, &["radius", "mask", "objname"])?;
+    en.ctx.check_children(e, &["point", "layers"])?;
+    let radius = en.ctx.num(e, "radius")? * en.mat().scale_factor();
+    let mask = parse_mask(en, e)?;
+    let p = points(en, e, 2)?;
+    let lays = layers(en, e)?;
+    if !(radius > 0.0) {
+        return Err(en.ctx.err(e, "radius must be positive"));
+    }
+    let axis = [p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]];
+    let len = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
+    if len == 0.0 || !len.is_finite() {
+        return Err(en.ctx.err(e, "the two cylinder points coincide"));
+    }
+    let u = [axis[0] / len, axis[1] / len, axis[2] / len];
+    if !en.begin_shape(e)? {
+        return Ok(());
+    }
+    let dp = en.dom.dp;
+    let mode = en.mode();
+    for v in lays {
+        let r = radius + v * dp;
+        let off = v * dp;
+        let (t0, t1) = (-off, len + off);
+        let band = BAND * dp;
+        let reach = r + band + dp;
+        let mut lo = [0.0; 3];
+        let mut hi = [0.0; 3];
+        for ax in 0..3 {
+            let a0 = p[0][ax] + u[ax] * t0;
+            let a1 = p[0][ax] + u[ax] * t1;
+            lo[ax] = a0.min(a1) - reach;
+            hi[ax] = a0.max(a1) + reach;
+        }
+        let p0 = p[0];
+        for_nodes(en, lo, hi, |q| {
+            let w = [q[0] - p0[0], q[1] - p0[1], q[2] - p0[2]];
+            let t = w[0] * u[0] + w[1] * u[1] + w[2] * u[2];
+            let rr = [w[0] - t * u[0], w[1] - t * u[1], w[2] - t * u[2]];
+            let d = (rr[0] * rr[0] + rr[1] * rr[1] + rr[2] * rr[2]).sqrt();
+            let inside = d <= r && t >= t0 && t <= t1;
+            let tube = (d - r).abs() <= band && t >= t0 && t <= t1 && mask & 4 == 0;
+            let disk = d <= r + band;
+            let c1 = disk && (t - t0).abs() <= COVER * dp && mask & 1 == 0;
+            let c2 = disk && (t - t1).abs() <= COVER * dp && mask & 2 == 0;
+            let surf = tube || c1 || c2;
+            if mask != 0 {
+                return surf;
+            }
+            match mode {
+                Mode::Full => inside || surf,
+                Mode::Face | Mode::Wire => surf,
+                Mode::Solid => inside,
+            }
+        });
+    }
+    Ok(())
+}
+
+/// `<drawsphere radius>` with one `<point>` (centre) and optional `<layers>`.
+pub(super) fn draw_sphere(en: &mut Engine, e: &Element) -> Result<()> {
+    en.ctx.check_attrs(e, &["radius", "objname"])?;
+    en.ctx.check_children(e, &["point", "layers"])?;
+    let radius = en.ctx.num(e, "radius")? * en.mat().scale_factor();
+    let c = points(en, e, 1)?[0];
+    let lays = layers(en, e)?;
+    if !(radius > 0.0) {
+        return Err(en.ctx.err(e, "radius must be positive"));
+    }
+    if !en.begin_shape(e)? {
+        return Ok(());
+    }
+    let dp = en.dom.dp;
+    let mode = en.mode();
+    for v in lays {
+        let r = radius + v * dp;
+        let band = BAND * dp;
+        let reach = r + band + dp;
+        let lo = [c[0] - reach, c[1] - reach, c[2] - reach];
+        let hi = [c[0] + reach, c[1] + reach, c[2] + reach];
+        for_nodes(en, lo, hi, |q| {
+            let w = [q[0] - c[0], q[1] - c[1], q[2] - c[2]];
+            let d = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+            let inside = d <= r;
+            let surf = (d - r).abs() <= band;
+            match mode {
+                Mode::Full => inside || surf,
+                Mode::Face | Mode::Wire => surf,
+                Mode::Solid => inside,
+            }
+        });
+    }
+    Ok(())
+}
