@@ -209,9 +209,9 @@ pub fn smoothing(def: &ConstDef, dp: f64, dim: usize) -> (f64, f64, f64) {
 /// Particle mass rhop0·dp^dim.
 pub fn mass(rhop0: f64, dp: f64, dim: usize) -> f64 {
     if dim == 2 {
-        rhop0 * dp * dp
+        rhop0 * (dp * dp)
     } else {
-        rhop0 * dp * dp * dp
+        rhop0 * (dp * dp * dp)
     }
 }
 

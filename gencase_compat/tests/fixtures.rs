@@ -1,0 +1,182 @@
+//! Walks every folder under `<shared>/fixtures/gencase` (new fixtures are picked up without code
+//! change) and compares our generation with the real GenCase v5.4 output: block counts (expected.json
+//! and .bi4), positions in order (1e-9·dp; bit-exact count reported), Rhop, root constants of the .bi4,
+//! and the `<particles>`, `<constants>`, `<motion>` sections of Case.xml.
+
+mod common;
+
+use gencase_compat::{generate, Options};
+use std::path::Path;
+
+/// Fixtures whose shapes are not implemented yet, with the reason (printed, not silently skipped).
+const NOT_YET_SUPPORTED: &[(&str, &str)] = &[];
+
+fn section(xml: &str, tag: &str) -> Option<String> {
+    let open = format!("<{tag}");
+    let mut from = 0;
+    while let Some(p) = xml[from..].find(&open) {
+        let s = from + p;
+        let after = xml.as_bytes().get(s + open.len()).copied().unwrap_or(b' ');
+        if after == b' ' || after == b'>' || after == b'/' {
+            let line_start = xml[..s].rfind('\n').map(|x| x + 1).unwrap_or(0);
+            let head_end = s + xml[s..].find('>')?;
+            if xml[..head_end].ends_with('/') {
+                return Some(xml[line_start..=head_end].to_string());
+            }
+            let close = format!("</{tag}>");
+            let e = s + xml[s..].find(&close)? + close.len();
+            return Some(xml[line_start..e].to_string());
+        }
+        from = s + 1;
+    }
+    None
+}
+
+struct Outcome {
+    ok: bool,
+    notes: Vec<String>,
+}
+
+fn check_case(dir: &Path) -> Result<Outcome, String> {
+    let name = dir.file_name().unwrap().to_string_lossy().to_string();
+    let def = dir.join(format!("{name}_Def.xml"));
+    let gc = generate(&def, &Options::default()).map_err(|e| e.to_string())?;
+    let mut notes = Vec::new();
+    let mut ok = true;
+    let mut fail = |m: String, notes: &mut Vec<String>| {
+        ok = false;
+        notes.push(m);
+    };
+    // Counts per mk block vs expected.json.
+    let ours: Vec<(u32, usize)> = gc.blocks.iter().map(|b| (b.mk, b.count)).collect();
+    if let Ok(j) = std::fs::read_to_string(dir.join("expected.json")) {
+        let exp = common::expected_blocks(&j);
+        if exp != ours {
+            fail(format!("blocks {ours:?} != expected {exp:?}"), &mut notes);
+        }
+    }
+    // The real .bi4.
+    let bytes = std::fs::read(dir.join(format!("{name}.bi4"))).map_err(|e| e.to_string())?;
+    let bi = common::read_bi4(&bytes)?;
+    if bi.posd.len() != gc.np() {
+        fail(format!("np {} != bi4 {}", gc.np(), bi.posd.len()), &mut notes);
+    } else {
+        let dp = gc.constants.dp;
+        let mut exact = 0;
+        let mut bad = 0;
+        let mut first_bad = None;
+        for (i, (a, b)) in gc.pos.iter().zip(&bi.posd).enumerate() {
+            if a == b {
+                exact += 1;
+            } else if (0..3).any(|k| (a[k] - b[k]).abs() > 1e-9 * dp) {
+                bad += 1;
+                first_bad.get_or_insert(i);
+            }
+        }
+        if bad > 0 {
+            let i = first_bad.unwrap_or(0);
+            fail(format!("{bad} positions differ (first idp {i}: ours {:?} real {:?})", gc.pos[i], bi.posd[i]), &mut notes);
+        }
+        notes.push(format!("pos bit-exact {exact}/{}", gc.np()));
+        let mut rexact = 0;
+        let mut rbad = 0;
+        for (a, b) in gc.rhop.iter().zip(&bi.rhop) {
+            if a == b {
+                rexact += 1;
+            } else if (a - b).abs() > b.abs() * 2.0 * f32::EPSILON {
+                rbad += 1;
+            }
+        }
+        if rbad > 0 {
+            fail(format!("{rbad} Rhop values differ"), &mut notes);
+        }
+        notes.push(format!("rhop bit-exact {rexact}/{}", gc.np()));
+        if bi.idp.iter().enumerate().any(|(i, &v)| v as usize != i) {
+            notes.push("real Idp is not 0..N-1".into());
+        }
+    }
+    use common::Val;
+    let c = &gc.constants;
+    for (k, v) in [("H", c.h), ("B", c.b), ("MassBound", c.massbound), ("MassFluid", c.massfluid), ("Dp", c.dp)] {
+        match bi.root.get(k) {
+            Some(Val::F64(r)) => {
+                if *r != v {
+                    let rel = ((r - v) / r.abs().max(1e-300)).abs();
+                    if rel > 1e-12 {
+                        fail(format!("{k} {v:e} != bi4 {r:e}"), &mut notes);
+                    } else {
+                        notes.push(format!("{k} differs in the last bits ({v:e} vs {r:e})"));
+                    }
+                }
+            }
+            _ => fail(format!("bi4 lacks {k}"), &mut notes),
+        }
+    }
+    for (k, v) in [("CasePosMin", gc.case_pos_min), ("CasePosMax", gc.case_pos_max)] {
+        if let Some(Val::D3(r)) = bi.root.get(k) {
+            if (0..3).any(|a| (r[a] - v[a]).abs() > 1e-9 * c.dp) {
+                fail(format!("{k} {v:?} != bi4 {r:?}"), &mut notes);
+            }
+        }
+    }
+    // Case.xml sections.
+    let real = std::fs::read_to_string(dir.join(format!("{name}.xml"))).map_err(|e| e.to_string())?.replace("\r\n", "\n");
+    for tag in ["particles", "constants", "motion", "uservars", "vtkout", "parameters"] {
+        let ex = section(real.split("<execution>").nth(1).unwrap_or(""), tag);
+        let ou = section(gc.case_xml.split("<execution>").nth(1).unwrap_or(""), tag);
+        if ex != ou {
+            let core = ["particles", "constants", "motion"].contains(&tag);
+            let msg = format!("Case.xml <{tag}> differs:\n--- real\n{}\n--- ours\n{}", ex.unwrap_or_default(), ou.unwrap_or_default());
+            if core {
+                fail(msg, &mut notes);
+            } else {
+                notes.push(msg);
+            }
+        }
+    }
+    // Whole document below the <case ...> line.
+    let body = |s: &str| s.lines().skip(2).collect::<Vec<_>>().join("\n");
+    if body(&real) == body(&gc.case_xml) {
+        notes.push("Case.xml identical apart from the <case app date> line".into());
+    } else {
+        notes.push("Case.xml differs elsewhere".into());
+    }
+    Ok(Outcome { ok, notes })
+}
+
+#[test]
+fn all_fixtures() {
+    let root = gencase_compat::shared_dir().join("fixtures/gencase");
+    let mut dirs: Vec<_> = std::fs::read_dir(&root)
+        .unwrap_or_else(|e| panic!("cannot list {}: {e}", root.display()))
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| p.is_dir())
+        .collect();
+    dirs.sort();
+    let verbose = std::env::var_os("GENCASE_VERBOSE").is_some();
+    let mut failed = Vec::new();
+    println!("{:<20} {:<8} notes", "case", "result");
+    for d in &dirs {
+        let name = d.file_name().unwrap().to_string_lossy().to_string();
+        let unsupported = NOT_YET_SUPPORTED.iter().find(|(n, _)| *n == name);
+        let r = check_case(d);
+        let (res, notes) = match (&r, unsupported) {
+            (Ok(o), _) if o.ok => ("pass", o.notes.clone()),
+            (_, Some((_, why))) => ("NOT-YET", vec![format!("not yet supported: {why}")]),
+            (Ok(o), None) => ("FAIL", o.notes.clone()),
+            (Err(e), None) => ("FAIL", vec![format!("error: {e}")]),
+        };
+        if res == "FAIL" {
+            failed.push(name.clone());
+        }
+        let short: Vec<&String> = notes.iter().filter(|n| verbose || !n.contains('\n')).collect();
+        println!("{:<20} {:<8} {}", name, res, short.iter().map(|s| s.as_str()).collect::<Vec<_>>().join("; "));
+        if verbose {
+            if let Err(e) = &r {
+                println!("    {e}");
+            }
+        }
+    }
+    assert!(failed.is_empty(), "fixtures failing: {failed:?}");
+}
