@@ -374,8 +374,9 @@ pub fn generate(def_path: &Path, opts: &Options) -> Result<GeneratedCase> {
     Ok(out)
 }
 
-/// `rhopgradient` (Errata §4.5): boundaries ρ0; fluid 1 → ρ0, 2 → depth below the top fluid particle
-/// of the same (x, y) column, 3 → below the highest fluid particle; float32 of the double formula.
+/// `rhopgradient` (Errata §4.5): boundaries ρ0; fluid 1 → ρ0, 2 → depth below the top of the
+/// contiguous water (+ floating) run of its (x, y) column, 3 → below the highest such particle;
+/// float32 of the double formula.
 fn initial_density(
     c: &Constants,
     dom: &Domain,
@@ -387,23 +388,38 @@ fn initial_density(
     if c.rhopgradient == 1 || c.b == 0.0 {
         return rhop;
     }
-    let fluid: Vec<&Block> = blocks.iter().filter(|b| b.kind == BlockKind::Fluid).collect();
-    let ncol = dom.n[0] * dom.n[1];
-    let mut top = vec![f64::NEG_INFINITY; ncol];
+    // The free surface of a particle is the top of the contiguous run of water (+ floating body)
+    // nodes above it in its (x, y) column: a cavity or a body resting on the water ends the run.
+    let wet = |k: BlockKind| k == BlockKind::Fluid || k == BlockKind::Floating;
+    let mut is_wet = vec![false; dom.len()];
     let mut ztop = f64::NEG_INFINITY;
-    for b in &fluid {
+    for b in blocks.iter().filter(|b| wet(b.kind)) {
         for p in b.begin..b.begin + b.count {
-            let ijk = node_of[p];
-            let col = ijk[0] * dom.n[1] + ijk[1];
-            top[col] = top[col].max(pos[p][2]);
+            let [i, j, k] = node_of[p];
+            is_wet[dom.lin(i, j, k)] = true;
             ztop = ztop.max(pos[p][2]);
         }
     }
+    let mut seg_top = vec![0usize; dom.len()];
+    for i in 0..dom.n[0] {
+        for j in 0..dom.n[1] {
+            let mut top = None;
+            for k in (0..dom.n[2]).rev() {
+                let l = dom.lin(i, j, k);
+                if is_wet[l] {
+                    let t = *top.get_or_insert(k);
+                    seg_top[l] = t;
+                } else {
+                    top = None;
+                }
+            }
+        }
+    }
     let g = c.gravity[2].abs();
-    for b in &fluid {
+    for b in blocks.iter().filter(|b| b.kind == BlockKind::Fluid) {
         for p in b.begin..b.begin + b.count {
-            let ijk = node_of[p];
-            let t = if c.rhopgradient == 2 { top[ijk[0] * dom.n[1] + ijk[1]] } else { ztop };
+            let [i, j, k] = node_of[p];
+            let t = if c.rhopgradient == 2 { dom.coord(2, seg_top[dom.lin(i, j, k)] as i64) } else { ztop };
             let d = t - pos[p][2];
             let v = c.rhop0 * (1.0 + c.rhop0 * g * d / c.b).powf(1.0 / c.gamma);
             rhop[p] = v as f32;

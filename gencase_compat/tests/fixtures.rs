@@ -32,6 +32,54 @@ fn section(xml: &str, tag: &str) -> Option<String> {
     None
 }
 
+/// (mk, begin, count) of the real Case.xml blocks.
+fn real_blocks(dir: &Path, name: &str) -> Vec<(u32, usize, usize)> {
+    let x = std::fs::read_to_string(dir.join(format!("{name}.xml"))).unwrap_or_default();
+    let mut out = Vec::new();
+    for l in x.lines() {
+        let l = l.trim();
+        if !(l.starts_with("<fixed mkbound") || l.starts_with("<moving") || l.starts_with("<floating mkbound") || l.starts_with("<fluid mkfluid")) {
+            continue;
+        }
+        let get = |k: &str| -> usize {
+            let p = l.find(&format!(" {k}=\"")).map(|p| p + k.len() + 3).unwrap_or(0);
+            l[p..].split('"').next().unwrap_or("0").parse().unwrap_or(0)
+        };
+        out.push((get("mk") as u32, get("begin"), get("count")));
+    }
+    out
+}
+
+/// Debug aid (GENCASE_DIFF=<case>): nodes missing/extra per mk, in lattice units.
+fn dump_diff(gc: &gencase_compat::GeneratedCase, bi: &common::Bi4, real: &[(u32, usize, usize)]) {
+    let d = &gc.domain;
+    let key = |p: &[f64; 3]| -> [i64; 3] {
+        [0, 1, 2].map(|a| ((p[a] - d.origin[a]) / d.dp).round() as i64)
+    };
+    for &(mk, b, c) in real {
+        let r: std::collections::BTreeSet<[i64; 3]> = bi.posd[b..b + c].iter().map(key).collect();
+        let o: std::collections::BTreeSet<[i64; 3]> = gc
+            .blocks
+            .iter()
+            .filter(|x| x.mk == mk)
+            .flat_map(|x| gc.pos[x.begin..x.begin + x.count].iter().map(key))
+            .collect();
+        let missing: Vec<_> = r.difference(&o).collect();
+        let extra: Vec<_> = o.difference(&r).collect();
+        println!("mk {mk}: missing {} {:?}", missing.len(), &missing[..missing.len().min(60)]);
+        println!("mk {mk}: extra   {} {:?}", extra.len(), &extra[..extra.len().min(60)]);
+    }
+    let c = &gc.constants;
+    let mut shown = 0;
+    for i in 0..gc.np().min(bi.rhop.len()) {
+        if gc.rhop[i] != bi.rhop[i] && shown < 40 {
+            shown += 1;
+            let depth = |r: f32| ((r as f64 / c.rhop0).powf(c.gamma) - 1.0) * c.b / (c.rhop0 * 9.81) / d.dp;
+            println!("rhop idp {i} at {:?}: ours {} (d {:.3}) real {} (d {:.3})", key(&gc.pos[i]), gc.rhop[i], depth(gc.rhop[i]), bi.rhop[i], depth(bi.rhop[i]));
+        }
+    }
+}
+
 struct Outcome {
     ok: bool,
     notes: Vec<String>,
@@ -58,6 +106,9 @@ fn check_case(dir: &Path) -> Result<Outcome, String> {
     // The real .bi4.
     let bytes = std::fs::read(dir.join(format!("{name}.bi4"))).map_err(|e| e.to_string())?;
     let bi = common::read_bi4(&bytes)?;
+    if std::env::var("GENCASE_DIFF").ok().as_deref() == Some(name.as_str()) {
+        dump_diff(&gc, &bi, &real_blocks(dir, &name));
+    }
     if bi.posd.len() != gc.np() {
         fail(format!("np {} != bi4 {}", gc.np(), bi.posd.len()), &mut notes);
     } else {

@@ -11,8 +11,12 @@ use super::{Engine, Mode};
 use crate::error::Result;
 use crate::xml::Element;
 
-/// Half width of the surface band, in dp.
-const BAND: f64 = 0.41;
+/// Cylinder tube band: outward / inward reach from the radius, in dp (calibrated: outward in
+/// [0.403, 0.428) and inward in [0.566, 0.615) on `cylinder_z`, `mkvoid`, `circle_2d`).
+const TUBE_OUT: f64 = 0.42;
+const TUBE_IN: f64 = 0.59;
+/// Sphere band (3-D), both directions, in dp (calibrated: [0.5574, 0.6055) on `sphere`, `mkvoid`).
+const SPHERE_BAND: f64 = 0.58;
 /// Half thickness of a cylinder cover, in dp.
 const COVER: f64 = 0.5;
 
@@ -96,13 +100,17 @@ pub(super) fn draw_cylinder(en: &mut Engine, e: &Element) -> Result<()> {
         return Ok(());
     }
     let dp = en.dom.dp;
-    let mode = en.mode();
+    // With <layers> a full shape is drawn as one shell per layer (sphere fixture: full + layers -1
+    // gives only the r − dp shell).
+    let mode = match (en.mode(), e.child("layers").is_some()) {
+        (Mode::Full, true) => Mode::Face,
+        (m, _) => m,
+    };
     for v in lays {
+        // Layers change the radius only; the covers stay where they are.
         let r = radius + v * dp;
-        let off = v * dp;
-        let (t0, t1) = (-off, len + off);
-        let band = BAND * dp;
-        let reach = r + band + dp;
+        let (t0, t1) = (0.0, len);
+        let reach = r + TUBE_OUT * dp + dp;
         let mut lo = [0.0; 3];
         let mut hi = [0.0; 3];
         for ax in 0..3 {
@@ -118,8 +126,8 @@ pub(super) fn draw_cylinder(en: &mut Engine, e: &Element) -> Result<()> {
             let rr = [w[0] - t * u[0], w[1] - t * u[1], w[2] - t * u[2]];
             let d = (rr[0] * rr[0] + rr[1] * rr[1] + rr[2] * rr[2]).sqrt();
             let inside = d <= r && t >= t0 && t <= t1;
-            let tube = (d - r).abs() <= band && t >= t0 && t <= t1 && mask & 4 == 0;
-            let disk = d <= r + band;
+            let tube = d - r <= TUBE_OUT * dp && r - d <= TUBE_IN * dp && t >= t0 && t <= t1 && mask & 4 == 0;
+            let disk = d <= r;
             let c1 = disk && (t - t0).abs() <= COVER * dp && mask & 1 == 0;
             let c2 = disk && (t - t1).abs() <= COVER * dp && mask & 2 == 0;
             let surf = tube || c1 || c2;
@@ -150,18 +158,24 @@ pub(super) fn draw_sphere(en: &mut Engine, e: &Element) -> Result<()> {
         return Ok(());
     }
     let dp = en.dom.dp;
-    let mode = en.mode();
+    // With <layers> a full shape is drawn as one shell per layer (sphere fixture: full + layers -1
+    // gives only the r − dp shell).
+    let mode = match (en.mode(), e.child("layers").is_some()) {
+        (Mode::Full, true) => Mode::Face,
+        (m, _) => m,
+    };
+    // In 2-D a sphere is a disk and follows the cylinder (circle) tolerances.
+    let (bout, bin) = if en.dom.data2d { (TUBE_OUT, TUBE_IN) } else { (SPHERE_BAND, SPHERE_BAND) };
     for v in lays {
         let r = radius + v * dp;
-        let band = BAND * dp;
-        let reach = r + band + dp;
+        let reach = r + bout * dp + dp;
         let lo = [c[0] - reach, c[1] - reach, c[2] - reach];
         let hi = [c[0] + reach, c[1] + reach, c[2] + reach];
         for_nodes(en, lo, hi, |q| {
             let w = [q[0] - c[0], q[1] - c[1], q[2] - c[2]];
             let d = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
             let inside = d <= r;
-            let surf = (d - r).abs() <= band;
+            let surf = d - r <= bout * dp && r - d <= bin * dp;
             match mode {
                 Mode::Full => inside || surf,
                 Mode::Face | Mode::Wire => surf,
