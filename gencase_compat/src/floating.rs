@@ -96,17 +96,26 @@ pub fn compute(
             }
             m
         } else {
+            // Sums of the products first, times the particle mass last (GenCase's round-off:
+            // the floating fixture's −5.55112e-19 off-diagonal term).
             let mp = massbody / n;
-            let mut s = [[0.0; 3]; 3];
+            let mut q = [[0.0; 3]; 3];
             for p in pts {
                 let d = [p[0] - center[0], p[1] - center[1], p[2] - center[2]];
-                s[0][0] += mp * (d[1] * d[1] + d[2] * d[2]);
-                s[1][1] += mp * (d[0] * d[0] + d[2] * d[2]);
-                s[2][2] += mp * (d[0] * d[0] + d[1] * d[1]);
-                s[0][1] -= mp * d[0] * d[1];
-                s[0][2] -= mp * d[0] * d[2];
-                s[1][2] -= mp * d[1] * d[2];
+                q[0][0] += d[1] * d[1] + d[2] * d[2];
+                q[1][1] += d[0] * d[0] + d[2] * d[2];
+                q[2][2] += d[0] * d[0] + d[1] * d[1];
+                q[0][1] += d[0] * d[1];
+                q[0][2] += d[0] * d[2];
+                q[1][2] += d[1] * d[2];
             }
+            let mut s = [[0.0; 3]; 3];
+            for i in 0..3 {
+                s[i][i] = q[i][i] * mp;
+            }
+            s[0][1] = 0.0 - q[0][1] * mp;
+            s[0][2] = 0.0 - q[0][2] * mp;
+            s[1][2] = 0.0 - q[1][2] * mp;
             s[1][0] = s[0][1];
             s[2][0] = s[0][2];
             s[2][1] = s[1][2];
