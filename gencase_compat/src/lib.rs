@@ -374,9 +374,9 @@ pub fn generate(def_path: &Path, opts: &Options) -> Result<GeneratedCase> {
     Ok(out)
 }
 
-/// `rhopgradient` (Errata §4.5): boundaries ρ0; fluid 1 → ρ0, 2 → depth below the top of the
-/// contiguous water (+ floating) run of its (x, y) column, 3 → below the highest such particle;
-/// float32 of the double formula.
+/// `rhopgradient` (Errata §4.5): boundaries ρ0; fluid 1 → ρ0, 2 → depth below the surface of its
+/// water column (see below), 3 → below the highest fluid/floating particle; float32 of the double
+/// formula.
 fn initial_density(
     c: &Constants,
     dom: &Domain,
@@ -388,30 +388,34 @@ fn initial_density(
     if c.rhopgradient == 1 || c.b == 0.0 {
         return rhop;
     }
-    // The free surface of a particle is the top of the contiguous run of water (+ floating body)
-    // nodes above it in its (x, y) column: a cavity or a body resting on the water ends the run.
-    let wet = |k: BlockKind| k == BlockKind::Fluid || k == BlockKind::Floating;
-    let mut is_wet = vec![false; dom.len()];
+    // Water column per (x, y): walking down, the surface is the first wet node (fluid or floating)
+    // below a void; a floating body passes its surface on to the water below it, a fixed or moving
+    // boundary node acts as a ceiling at its own height (fillbox_2d: water under a disk), and a
+    // void gap starts a new surface (mkvoid: water under a cavity).
+    let mut kind = vec![0u8; dom.len()];
     let mut ztop = f64::NEG_INFINITY;
-    for b in blocks.iter().filter(|b| wet(b.kind)) {
+    for b in blocks {
+        let w = if b.kind == BlockKind::Fluid || b.kind == BlockKind::Floating { 1 } else { 2 };
         for p in b.begin..b.begin + b.count {
             let [i, j, k] = node_of[p];
-            is_wet[dom.lin(i, j, k)] = true;
-            ztop = ztop.max(pos[p][2]);
+            kind[dom.lin(i, j, k)] = w;
+            if w == 1 {
+                ztop = ztop.max(pos[p][2]);
+            }
         }
     }
     let mut seg_top = vec![0usize; dom.len()];
     for i in 0..dom.n[0] {
         for j in 0..dom.n[1] {
-            let mut top = None;
+            let mut state: Option<usize> = None;
             for k in (0..dom.n[2]).rev() {
                 let l = dom.lin(i, j, k);
-                if is_wet[l] {
-                    let t = *top.get_or_insert(k);
-                    seg_top[l] = t;
-                } else {
-                    top = None;
-                }
+                state = match kind[l] {
+                    0 => None,
+                    1 => Some(state.unwrap_or(k)),
+                    _ => Some(k),
+                };
+                seg_top[l] = state.unwrap_or(k);
             }
         }
     }

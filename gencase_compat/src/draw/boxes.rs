@@ -217,9 +217,16 @@ pub(super) fn fill_box(en: &mut Engine, e: &Element) -> Result<()> {
     }
     let dom = en.dom;
     let s = en.mat().apply(seed);
+    // The fill stays strictly inside the box: nodes on its faces are not filled (fillbox_2d:
+    // limits at 0 and 0.3 stop the fill one node before them).
     let mut r = [(0usize, 0usize); 3];
     for ax in 0..3 {
-        match dom.clamp(ax, dom.index_of(ax, lo[ax]), dom.index_of(ax, hi[ax])) {
+        let (a, b) = if dom.data2d && ax == 1 {
+            (0.0, 0.0)
+        } else {
+            (dom.index_of(ax, lo[ax]) + 1.0, dom.index_of(ax, hi[ax]) - 1.0)
+        };
+        match dom.clamp(ax, a, b) {
             Some(x) => r[ax] = x,
             None => return Ok(()),
         }

@@ -26,9 +26,19 @@ fn points(en: &Engine, e: &Element, n: usize) -> Result<Vec<[f64; 3]>> {
         return Err(en.ctx.err(e, format!("expected {n} <point> child element(s), found {}", pts.len())));
     }
     let mut out = Vec::new();
+    // GenCase snaps the defining points of rounded shapes to the nearest lattice node
+    // (fillbox_2d: a disk centred half-way between two nodes is drawn around the upper one).
+    let dom = en.dom;
     for p in pts {
         en.ctx.check_attrs(p, &["x", "y", "z"])?;
-        out.push(en.mat().apply(en.ctx.xyz(p, Some(0.0))?));
+        let w = en.mat().apply(en.ctx.xyz(p, Some(0.0))?);
+        let mut q = w;
+        for ax in 0..3 {
+            if !(dom.data2d && ax == 1) {
+                q[ax] = dom.coord(ax, dom.index_of(ax, w[ax]) as i64);
+            }
+        }
+        out.push(q);
     }
     Ok(out)
 }
