@@ -22,14 +22,21 @@ pub fn range_list(v: &[u32]) -> String {
         while j + 1 < v.len() && v[j + 1] == v[j] + 1 {
             j += 1;
         }
-        s.push(if j > i { format!("{}-{}", v[i], v[j]) } else { v[i].to_string() });
+        s.push(if j > i {
+            format!("{}-{}", v[i], v[j])
+        } else {
+            v[i].to_string()
+        });
         i = j + 1;
     }
     s.join(",")
 }
 
 fn xyz(name: &str, p: [f64; 3]) -> Element {
-    Element::new(name).with("x", g(p[0])).with("y", g(p[1])).with("z", g(p[2]))
+    Element::new(name)
+        .with("x", g(p[0]))
+        .with("y", g(p[1]))
+        .with("z", g(p[2]))
 }
 
 /// Current UTC time as "DD-MM-YYYY HH:MM:SS" (no time crate needed).
@@ -51,7 +58,15 @@ pub fn now_string() -> String {
     let d = doy - (153 * mp + 2) / 5 + 1;
     let m = if mp < 10 { mp + 3 } else { mp - 9 };
     let y = if m <= 2 { y + 1 } else { y };
-    format!("{:02}-{:02}-{:04} {:02}:{:02}:{:02}", d, m, y, rem / 3600, (rem % 3600) / 60, rem % 60)
+    format!(
+        "{:02}-{:02}-{:04} {:02}:{:02}:{:02}",
+        d,
+        m,
+        y,
+        rem / 3600,
+        (rem % 3600) / 60,
+        rem % 60
+    )
 }
 
 fn particles(gc: &GeneratedCase) -> Element {
@@ -111,14 +126,28 @@ fn particles(gc: &GeneratedCase) -> Element {
                 if let Some(pr) = &f.property {
                     e = e.with("property", pr.clone());
                 }
-                e.push(Element::new("massbody").with("value", g(f.massbody)).with("units_comment", "kg"));
-                e.push(Element::new("masspart").with("value", g(f.masspart)).with("units_comment", "kg"));
+                e.push(
+                    Element::new("massbody")
+                        .with("value", g(f.massbody))
+                        .with("units_comment", "kg"),
+                );
+                e.push(
+                    Element::new("masspart")
+                        .with("value", g(f.masspart))
+                        .with("units_comment", "kg"),
+                );
                 e.push(xyz("center", f.center).with("units_comment", "metres (m)"));
                 let m = f.inertia;
-                let diag = m[0][1] == 0.0 && m[0][2] == 0.0 && m[1][0] == 0.0 && m[1][2] == 0.0
-                    && m[2][0] == 0.0 && m[2][1] == 0.0;
+                let diag = m[0][1] == 0.0
+                    && m[0][2] == 0.0
+                    && m[1][0] == 0.0
+                    && m[1][2] == 0.0
+                    && m[2][0] == 0.0
+                    && m[2][1] == 0.0;
                 if diag {
-                    e.push(xyz("inertia", [m[0][0], m[1][1], m[2][2]]).with("units_comment", "kg*m^2"));
+                    e.push(
+                        xyz("inertia", [m[0][0], m[1][1], m[2][2]]).with("units_comment", "kg*m^2"),
+                    );
                 } else {
                     let mut ie = Element::new("inertia").with("units_comment", "kg*m^2");
                     for (i, row) in m.iter().enumerate() {
@@ -145,20 +174,52 @@ fn constants(gc: &GeneratedCase) -> Element {
     let mut e = Element::new("constants");
     e.push(Element::new("data2d").with("value", if gc.data2d { "true" } else { "false" }));
     if gc.data2d {
-        e.push(Element::new("data2dposy").with("value", g(gc.data2d_posy)).with("units_comment", "metres (m)"));
+        e.push(
+            Element::new("data2dposy")
+                .with("value", g(gc.data2d_posy))
+                .with("units_comment", "metres (m)"),
+        );
     }
     e.push(xyz("gravity", c.gravity).with("units_comment", "m/s^2"));
     e.push(Element::new("cflnumber").with("value", g(c.cflnumber)));
     e.push(Element::new("gamma").with("value", g(c.gamma)));
-    e.push(Element::new("rhop0").with("value", g(c.rhop0)).with("units_comment", "kg/m^3"));
+    e.push(
+        Element::new("rhop0")
+            .with("value", g(c.rhop0))
+            .with("units_comment", "kg/m^3"),
+    );
     if let Some(eps) = c.eps {
-        e.push(Element::new("eps").with("value", g(eps)).with("units_comment", "m/s^2"));
+        e.push(
+            Element::new("eps")
+                .with("value", g(eps))
+                .with("units_comment", "m/s^2"),
+        );
     }
-    e.push(Element::new("dp").with("value", g(c.dp)).with("units_comment", "metres (m)"));
-    e.push(Element::new("h").with("value", n11(c.h)).with("units_comment", "metres (m)"));
-    e.push(Element::new("b").with("value", n11(c.b)).with("units_comment", "Pascal (Pa)"));
-    e.push(Element::new("massbound").with("value", n11(c.massbound)).with("units_comment", "kg"));
-    e.push(Element::new("massfluid").with("value", n11(c.massfluid)).with("units_comment", "kg"));
+    e.push(
+        Element::new("dp")
+            .with("value", g(c.dp))
+            .with("units_comment", "metres (m)"),
+    );
+    e.push(
+        Element::new("h")
+            .with("value", n11(c.h))
+            .with("units_comment", "metres (m)"),
+    );
+    e.push(
+        Element::new("b")
+            .with("value", n11(c.b))
+            .with("units_comment", "Pascal (Pa)"),
+    );
+    e.push(
+        Element::new("massbound")
+            .with("value", n11(c.massbound))
+            .with("units_comment", "kg"),
+    );
+    e.push(
+        Element::new("massfluid")
+            .with("value", n11(c.massfluid))
+            .with("units_comment", "kg"),
+    );
     e
 }
 
@@ -169,8 +230,16 @@ fn uservars(ctx: &Ctx) -> Element {
             continue;
         }
         match &v.value {
-            Value::Num(x) => e.push(Element::new("varnum").with("name", name.clone()).with("value", g(*x))),
-            Value::Str(s) => e.push(Element::new("varstr").with("name", name.clone()).with("value", s.clone())),
+            Value::Num(x) => e.push(
+                Element::new("varnum")
+                    .with("name", name.clone())
+                    .with("value", g(*x)),
+            ),
+            Value::Str(s) => e.push(
+                Element::new("varstr")
+                    .with("name", name.clone())
+                    .with("value", s.clone()),
+            ),
         }
     }
     e
@@ -183,16 +252,29 @@ fn motion_unit(parent: &str, child: &str, radians: bool) -> Option<&'static str>
         ("vel", false) | ("velini", false) => Some("m/s"),
         ("ace", false) => Some("m/s^2"),
         ("vel", true) | ("velini", true) => Some(if radians { "radians/s" } else { "degrees/s" }),
-        ("ace", true) => Some(if radians { "radians/s^2" } else { "degrees/s^2" }),
+        ("ace", true) => Some(if radians {
+            "radians/s^2"
+        } else {
+            "degrees/s^2"
+        }),
         _ => None,
     }
 }
 
 fn motion_copy(e: &Element, gc: &GeneratedCase, mbf: u32) -> Element {
-    let mut o = Element { name: e.name.clone(), attrs: e.attrs.clone(), children: Vec::new(), line: e.line };
+    let mut o = Element {
+        name: e.name.clone(),
+        attrs: e.attrs.clone(),
+        children: Vec::new(),
+        line: e.line,
+    };
     if e.name == "objreal" {
         if let Some(r) = e.attr("ref").and_then(|r| r.trim().parse::<u32>().ok()) {
-            if let Some(b) = gc.blocks.iter().find(|b| b.kind == BlockKind::Moving && b.mk == r + mbf) {
+            if let Some(b) = gc
+                .blocks
+                .iter()
+                .find(|b| b.kind == BlockKind::Moving && b.mk == r + mbf)
+            {
                 o.set_attr("ref", b.refmotion.unwrap_or(0).to_string());
             }
         }
@@ -221,9 +303,19 @@ fn vtkout(gc: &GeneratedCase) -> Element {
         .with("mkfluidfirst", gc.mkfluidfirst.to_string());
     for f in &gc.vtkfiles {
         let mks: Vec<u32> = f.mks.iter().map(|&m| m as u32).collect();
-        let bound: Vec<u32> = mks.iter().filter(|&&m| m >= gc.mkboundfirst).map(|m| m - gc.mkboundfirst).collect();
-        let fluid: Vec<u32> = mks.iter().filter(|&&m| m < gc.mkboundfirst).map(|m| m - gc.mkfluidfirst).collect();
-        let mut v = Element::new("vtkfile").with("name", f.name.clone()).with("mk", range_list(&mks));
+        let bound: Vec<u32> = mks
+            .iter()
+            .filter(|&&m| m >= gc.mkboundfirst)
+            .map(|m| m - gc.mkboundfirst)
+            .collect();
+        let fluid: Vec<u32> = mks
+            .iter()
+            .filter(|&&m| m < gc.mkboundfirst)
+            .map(|m| m - gc.mkfluidfirst)
+            .collect();
+        let mut v = Element::new("vtkfile")
+            .with("name", f.name.clone())
+            .with("mk", range_list(&mks));
         if !bound.is_empty() {
             v = v.with("mkbound", range_list(&bound));
         }
@@ -235,16 +327,35 @@ fn vtkout(gc: &GeneratedCase) -> Element {
     e
 }
 
-const DEPRECATED: [&str; 6] = ["IncZ", "DeltaSPH", "PosDouble", "PartsOutMax", "DomainFixed", "DomainParticles"];
+const DEPRECATED: [&str; 6] = [
+    "IncZ",
+    "DeltaSPH",
+    "PosDouble",
+    "PartsOutMax",
+    "DomainFixed",
+    "DomainParticles",
+];
 
 fn is_deprecated(key: &str) -> bool {
-    DEPRECATED.iter().any(|d| if *d == "DomainFixed" || *d == "DomainParticles" { key.starts_with(d) } else { key == *d })
+    DEPRECATED.iter().any(|d| {
+        if *d == "DomainFixed" || *d == "DomainParticles" {
+            key.starts_with(d)
+        } else {
+            key == *d
+        }
+    })
 }
 
 /// One `<simulationdomain>` component re-printed the way GenCase does.
 fn simdomain_value(ctx: &Ctx, e: &Element, name: &str, is_min: bool) -> Result<String> {
-    let Some(raw) = e.attr(name) else { return Ok("default".into()) };
-    let t: String = raw.chars().filter(|c| *c != ' ' && *c != '\t').collect::<String>().to_lowercase();
+    let Some(raw) = e.attr(name) else {
+        return Ok("default".into());
+    };
+    let t: String = raw
+        .chars()
+        .filter(|c| *c != ' ' && *c != '\t')
+        .collect::<String>()
+        .to_lowercase();
     if t == "default" {
         return Ok(t);
     }
@@ -261,14 +372,25 @@ fn simdomain_value(ctx: &Ctx, e: &Element, name: &str, is_min: bool) -> Result<S
             return Ok(format!("default {op} {}{pct}", g(v)));
         }
         let exp = if is_min { "default - v" } else { "default + v" };
-        return Err(ctx.err(e, format!("attribute '{name}': '{raw}' is invalid (expected default, a number or {exp}[%])")));
+        return Err(ctx.err(
+            e,
+            format!(
+                "attribute '{name}': '{raw}' is invalid (expected default, a number or {exp}[%])"
+            ),
+        ));
     }
-    let v = crate::expr::eval_num(&t, &ctx.vars).map_err(|m| ctx.err(e, format!("attribute '{name}': {m}")))?;
+    let v = crate::expr::eval_num(&t, &ctx.vars)
+        .map_err(|m| ctx.err(e, format!("attribute '{name}': {m}")))?;
     Ok(g(v))
 }
 
 fn parameters(ctx: &Ctx, p: &Element) -> Result<Element> {
-    let mut o = Element { name: p.name.clone(), attrs: p.attrs.clone(), children: Vec::new(), line: p.line };
+    let mut o = Element {
+        name: p.name.clone(),
+        attrs: p.attrs.clone(),
+        children: Vec::new(),
+        line: p.line,
+    };
     let mut sd: Option<&Element> = None;
     for c in &p.children {
         match c {
@@ -295,7 +417,10 @@ fn parameters(ctx: &Ctx, p: &Element) -> Result<Element> {
             Node::Element(e) if e.name == "simulationdomain" => sd = Some(e),
             Node::Element(e) if e.name.starts_with('_') => o.children.push(c.clone()),
             Node::Element(e) => {
-                return Err(ctx.err(e, "unknown element in <parameters> (expected parameter or simulationdomain)"))
+                return Err(ctx.err(
+                    e,
+                    "unknown element in <parameters> (expected parameter or simulationdomain)",
+                ))
             }
             Node::Comment(_) => o.children.push(c.clone()),
             Node::Text(_) => {}
@@ -307,8 +432,14 @@ fn parameters(ctx: &Ctx, p: &Element) -> Result<Element> {
         "comment",
         "Defines domain of simulation (default=Uses minimum and maximum position of the generated particles)",
     );
-    let pmin = sd.child("posmin").cloned().unwrap_or_else(|| Element::new("posmin"));
-    let pmax = sd.child("posmax").cloned().unwrap_or_else(|| Element::new("posmax"));
+    let pmin = sd
+        .child("posmin")
+        .cloned()
+        .unwrap_or_else(|| Element::new("posmin"));
+    let pmax = sd
+        .child("posmax")
+        .cloned()
+        .unwrap_or_else(|| Element::new("posmax"));
     let mut emin = Element::new("posmin");
     let mut emax = Element::new("posmax");
     for a in ["x", "y", "z"] {
@@ -325,14 +456,23 @@ fn parameters(ctx: &Ctx, p: &Element) -> Result<Element> {
 pub fn write(doc: &Document, ctx: &Ctx, gc: &GeneratedCase, opts: &Options) -> Result<String> {
     let mut d = doc.clone();
     d.root.set_attr("app", APP_NAME);
-    d.root.set_attr("date", opts.date.clone().unwrap_or_else(now_string));
+    d.root
+        .set_attr("date", opts.date.clone().unwrap_or_else(now_string));
     let motion = doc.root.child("casedef").and_then(|c| c.child("motion"));
-    let mut exec = d.root.child("execution").cloned().unwrap_or_else(|| Element::new("execution"));
+    let mut exec = d
+        .root
+        .child("execution")
+        .cloned()
+        .unwrap_or_else(|| Element::new("execution"));
     let mut children = Vec::new();
     for c in &exec.children {
         match c {
-            Node::Element(e) if e.name == "parameters" => children.push(Node::Element(parameters(ctx, e)?)),
-            Node::Element(e) if ["particles", "constants", "uservars", "motion", "vtkout"].contains(&e.name.as_str()) => {}
+            Node::Element(e) if e.name == "parameters" => {
+                children.push(Node::Element(parameters(ctx, e)?))
+            }
+            Node::Element(e)
+                if ["particles", "constants", "uservars", "motion", "vtkout"]
+                    .contains(&e.name.as_str()) => {}
             other => children.push(other.clone()),
         }
     }

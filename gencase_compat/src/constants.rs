@@ -90,7 +90,9 @@ pub struct Constants {
 }
 
 fn auto_value(ctx: &Ctx, cd: &Element, name: &str) -> Result<Option<Option<f64>>> {
-    let Some(e) = cd.child(name) else { return Ok(None) };
+    let Some(e) = cd.child(name) else {
+        return Ok(None);
+    };
     ctx.check_attrs(e, &["value", "auto"])?;
     // Both attributes are mandatory when the element is present (shared JXml reader).
     if e.attr("auto").is_none() {
@@ -102,7 +104,9 @@ fn auto_value(ctx: &Ctx, cd: &Element, name: &str) -> Result<Option<Option<f64>>
 }
 
 fn value(ctx: &Ctx, cd: &Element, name: &str) -> Result<Option<f64>> {
-    let Some(e) = cd.child(name) else { return Ok(None) };
+    let Some(e) = cd.child(name) else {
+        return Ok(None);
+    };
     ctx.check_attrs(e, &["value"])?;
     Ok(Some(ctx.num(e, "value")?))
 }
@@ -117,16 +121,34 @@ pub fn read(ctx: &Ctx, cd: &Element) -> Result<ConstDef> {
     ctx.check_children(
         cd,
         &[
-            "lattice", "gravity", "rhop0", "rhopgradient", "hswl", "gamma", "speedsystem",
-            "coefsound", "speedsound", "coefh", "hdp", "coefficient", "cflnumber", "eps", "h",
-            "b", "massbound", "massfluid",
+            "lattice",
+            "gravity",
+            "rhop0",
+            "rhopgradient",
+            "hswl",
+            "gamma",
+            "speedsystem",
+            "coefsound",
+            "speedsound",
+            "coefh",
+            "hdp",
+            "coefficient",
+            "cflnumber",
+            "eps",
+            "h",
+            "b",
+            "massbound",
+            "massfluid",
         ],
     )?;
     if let Some(l) = cd.child("lattice") {
         ctx.check_attrs(l, &["bound", "fluid"])?;
         for k in ["bound", "fluid"] {
             if ctx.int_opt(l, k)?.unwrap_or(1) != 1 {
-                return Err(ctx.err(l, format!("lattice {k}=2 is not supported (only 1, simple cubic)")));
+                return Err(ctx.err(
+                    l,
+                    format!("lattice {k}=2 is not supported (only 1, simple cubic)"),
+                ));
             }
         }
     }
@@ -140,12 +162,16 @@ pub fn read(ctx: &Ctx, cd: &Element) -> Result<ConstDef> {
             ctx.check_attrs(e, &["value"])?;
             let v = ctx.int(e, "value")?;
             if !(1..=3).contains(&v) {
-                return Err(ctx.err(e, format!("rhopgradient value {v} is invalid (expected 1, 2 or 3)")));
+                return Err(ctx.err(
+                    e,
+                    format!("rhopgradient value {v} is invalid (expected 1, 2 or 3)"),
+                ));
             }
             v as i32
         }
     };
-    let hswl = auto_value(ctx, cd, "hswl")?.ok_or_else(|| ctx.err(cd, "Some element is missing 'hswl'"))?;
+    let hswl = auto_value(ctx, cd, "hswl")?
+        .ok_or_else(|| ctx.err(cd, "Some element is missing 'hswl'"))?;
     let gamma = required(ctx, cd, "gamma")?;
     let speedsystem = auto_value(ctx, cd, "speedsystem")?.unwrap_or(None);
     let coefsound = required(ctx, cd, "coefsound")?;
@@ -168,7 +194,10 @@ pub fn read(ctx: &Ctx, cd: &Element) -> Result<ConstDef> {
     let cflnumber = required(ctx, cd, "cflnumber")?;
     if cflnumber <= 0.0 || cflnumber > 1.0 {
         let e = cd.child("cflnumber").unwrap_or(cd);
-        return Err(ctx.err(e, format!("cflnumber {cflnumber} is invalid (expected 0 < cflnumber <= 1)")));
+        return Err(ctx.err(
+            e,
+            format!("cflnumber {cflnumber} is invalid (expected 0 < cflnumber <= 1)"),
+        ));
     }
     Ok(ConstDef {
         gravity,
@@ -224,7 +253,9 @@ pub fn derive(def: &ConstDef, dp: f64, dim: usize, depth_auto: f64) -> Constants
     let speedsound = def
         .speedsound
         .unwrap_or_else(|| (def.coefsound * speedsystem).max(10.0 * (g * hswl).sqrt()));
-    let b = def.b.unwrap_or(speedsound * speedsound * def.rhop0 / def.gamma);
+    let b = def
+        .b
+        .unwrap_or(speedsound * speedsound * def.rhop0 / def.gamma);
     let m = mass(def.rhop0, dp, dim);
     Constants {
         dp,

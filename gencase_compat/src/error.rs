@@ -20,7 +20,13 @@ pub struct GenCaseError {
 impl fmt::Display for GenCaseError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if self.element.is_empty() {
-            write!(f, "{}(row:{}): {}", self.file.display(), self.line, self.message)
+            write!(
+                f,
+                "{}(row:{}): {}",
+                self.file.display(),
+                self.line,
+                self.message
+            )
         } else {
             write!(
                 f,

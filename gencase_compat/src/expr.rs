@@ -33,16 +33,32 @@ pub struct Vars {
 impl Vars {
     /// Set a predefined (non-exported) variable.
     pub fn set_predef(&mut self, name: &str, v: Value) {
-        self.map.insert(name.to_string(), Var { value: v, constant: false, user: false });
+        self.map.insert(
+            name.to_string(),
+            Var {
+                value: v,
+                constant: false,
+                user: false,
+            },
+        );
     }
     /// Define or change a user variable; changing a constant is an error.
     pub fn set_user(&mut self, name: &str, v: Value, constant: bool) -> Result<(), String> {
         if let Some(old) = self.map.get(name) {
             if old.constant {
-                return Err(format!("variable '{name}' is constant and cannot be changed"));
+                return Err(format!(
+                    "variable '{name}' is constant and cannot be changed"
+                ));
             }
         }
-        self.map.insert(name.to_string(), Var { value: v, constant, user: true });
+        self.map.insert(
+            name.to_string(),
+            Var {
+                value: v,
+                constant,
+                user: true,
+            },
+        );
         Ok(())
     }
     /// Look a variable up.
@@ -93,7 +109,9 @@ fn tokenize(s: &str) -> Result<Vec<Tok>, String> {
                 }
             }
             let t = &s[st..i];
-            out.push(Tok::Num(t.parse().map_err(|_| format!("malformed number '{t}'"))?));
+            out.push(Tok::Num(
+                t.parse().map_err(|_| format!("malformed number '{t}'"))?,
+            ));
             continue;
         }
         if c.is_ascii_alphabetic() || c == b'_' {
@@ -128,7 +146,10 @@ fn tokenize(s: &str) -> Result<Vec<Tok>, String> {
             }
         }
         if !found {
-            return Err(format!("unexpected character '{}'", s[i..].chars().next().unwrap_or('?')));
+            return Err(format!(
+                "unexpected character '{}'",
+                s[i..].chars().next().unwrap_or('?')
+            ));
         }
     }
     Ok(out)
@@ -297,7 +318,11 @@ impl Parser<'_> {
         }
     }
     fn primary(&mut self) -> Result<Value, String> {
-        let t = self.t.get(self.p).cloned().ok_or("unexpected end of expression")?;
+        let t = self
+            .t
+            .get(self.p)
+            .cloned()
+            .ok_or("unexpected end of expression")?;
         self.p += 1;
         match t {
             Tok::Num(x) => Ok(Value::Num(x)),
@@ -316,7 +341,11 @@ impl Parser<'_> {
                 let v = match id.as_str() {
                     "true" => Value::Num(1.0),
                     "false" => Value::Num(0.0),
-                    _ => self.vars.get(&id).cloned().ok_or(format!("unknown variable '{id}'"))?,
+                    _ => self
+                        .vars
+                        .get(&id)
+                        .cloned()
+                        .ok_or(format!("unknown variable '{id}'"))?,
                 };
                 if self.eat("[") {
                     let i = num(&self.ternary()?)?;
@@ -349,13 +378,18 @@ fn index(id: &str, v: &Value, i: f64) -> Result<Value, String> {
 
 fn call(f: &str, a: &[Value]) -> Result<Value, String> {
     let n = |i: usize| -> Result<f64, String> {
-        num(a.get(i).ok_or_else(|| format!("function {f}() needs more arguments"))?)
+        num(a
+            .get(i)
+            .ok_or_else(|| format!("function {f}() needs more arguments"))?)
     };
     let want = |k: usize| -> Result<(), String> {
         if a.len() == k {
             Ok(())
         } else {
-            Err(format!("function {f}() takes {k} argument(s), got {}", a.len()))
+            Err(format!(
+                "function {f}() takes {k} argument(s), got {}",
+                a.len()
+            ))
         }
     };
     let one = |g: fn(f64) -> f64| -> Result<Value, String> {
@@ -423,7 +457,11 @@ fn call(f: &str, a: &[Value]) -> Result<Value, String> {
         }
         "eval" => {
             want(3)?;
-            Ok(if n(0)? != 0.0 { a[1].clone() } else { a[2].clone() })
+            Ok(if n(0)? != 0.0 {
+                a[1].clone()
+            } else {
+                a[2].clone()
+            })
         }
         "roundpos" => {
             want(3)?;
@@ -454,7 +492,9 @@ pub fn parse_number(s: &str) -> Option<f64> {
     if t.is_empty() {
         return None;
     }
-    let ok = t.bytes().all(|c| c.is_ascii_digit() || b"+-.eE".contains(&c));
+    let ok = t
+        .bytes()
+        .all(|c| c.is_ascii_digit() || b"+-.eE".contains(&c));
     if !ok {
         return None;
     }
@@ -479,7 +519,9 @@ pub fn substitute(s: &str, vars: &Vars) -> Result<String, String> {
     while let Some(a) = rest.find('[') {
         out.push_str(&rest[..a]);
         let after = &rest[a + 1..];
-        let b = after.find(']').ok_or_else(|| format!("missing ']' in '{s}'"))?;
+        let b = after
+            .find(']')
+            .ok_or_else(|| format!("missing ']' in '{s}'"))?;
         match eval(&after[..b], vars)? {
             Value::Num(x) => out.push_str(&fmt_g(x)),
             Value::Str(t) => out.push_str(&t),
@@ -498,10 +540,20 @@ pub fn fmt_g(v: f64) -> String {
 /// C `%.{p}g`.
 pub fn fmt_gp(v: f64, p: usize) -> String {
     if v == 0.0 {
-        return if v.is_sign_negative() { "-0".into() } else { "0".into() };
+        return if v.is_sign_negative() {
+            "-0".into()
+        } else {
+            "0".into()
+        };
     }
     if !v.is_finite() {
-        return if v.is_nan() { "nan".into() } else if v > 0.0 { "inf".into() } else { "-inf".into() };
+        return if v.is_nan() {
+            "nan".into()
+        } else if v > 0.0 {
+            "inf".into()
+        } else {
+            "-inf".into()
+        };
     }
     let p = p.max(1);
     let e = format!("{:.*e}", p - 1, v);
@@ -538,7 +590,9 @@ mod tests {
         assert_eq!(eval_num("#max(W,3)*2-1", &v).unwrap(), 5.0);
         assert_eq!(eval_num("#a[1+1]", &v).unwrap(), 3.0);
         assert_eq!(eval_num("#W!=0.1==(true||false)", &v).unwrap(), 1.0);
-        assert!(eval_num("#Q*2", &v).unwrap_err().contains("unknown variable 'Q'"));
+        assert!(eval_num("#Q*2", &v)
+            .unwrap_err()
+            .contains("unknown variable 'Q'"));
         assert!(eval_num("1.2.3", &v).is_err());
         assert_eq!(substitute("x_[W*100]", &v).unwrap(), "x_100");
     }

@@ -1,6 +1,8 @@
 //! Floating bodies (gencase.md §10.2): massbody, masspart, centre and inertia computed from the final
 //! particles of the block unless given.
 
+#![allow(clippy::needless_range_loop)] // index loops read like the matrix formulas
+
 use crate::constants::Constants;
 use crate::error::Result;
 use crate::read::Ctx;
@@ -56,13 +58,17 @@ pub fn compute(
         ctx.check_attrs(f, &["mkbound", "rhopbody", "property"])?;
         let pts = &pos[b.begin..b.begin + b.count];
         let n = b.count as f64;
-        let dpd = if dim == 2 { c.dp * c.dp } else { c.dp * c.dp * c.dp };
+        let dpd = if dim == 2 {
+            c.dp * c.dp
+        } else {
+            c.dp * c.dp * c.dp
+        };
         let massbody = match f.child("massbody") {
             Some(m) => ctx.num(m, "value")?,
             None => {
-                let rho = ctx
-                    .num_opt(f, "rhopbody")?
-                    .ok_or_else(|| ctx.err(f, "missing attribute 'rhopbody' (or child <massbody>)"))?;
+                let rho = ctx.num_opt(f, "rhopbody")?.ok_or_else(|| {
+                    ctx.err(f, "missing attribute 'rhopbody' (or child <massbody>)")
+                })?;
                 rho * dpd * n
             }
         };
@@ -123,7 +129,10 @@ pub fn compute(
         };
         let extra = f
             .active_elements()
-            .filter(|e| !["massbody", "masspart", "center", "inertia", "inertiafull"].contains(&e.name.as_str()))
+            .filter(|e| {
+                !["massbody", "masspart", "center", "inertia", "inertiafull"]
+                    .contains(&e.name.as_str())
+            })
             .cloned()
             .collect();
         out.push(FloatingData {

@@ -88,9 +88,20 @@ impl Domain {
         }
         let total = n[0].checked_mul(n[1]).and_then(|x| x.checked_mul(n[2]));
         if total.is_none_or(|t| t > MAX_NODES) {
-            return Err(ctx.err(def, format!("domain too large: {} x {} x {} nodes", n[0], n[1], n[2])));
+            return Err(ctx.err(
+                def,
+                format!("domain too large: {} x {} x {} nodes", n[0], n[1], n[2]),
+            ));
         }
-        Ok(Domain { dp, pointref, pointmin, pointmax, origin, n, data2d })
+        Ok(Domain {
+            dp,
+            pointref,
+            pointmin,
+            pointmax,
+            origin,
+            n,
+            data2d,
+        })
     }
 
     /// Total nodes.
@@ -143,7 +154,11 @@ impl Domain {
     pub fn pos(&self, ijk: [usize; 3]) -> [f64; 3] {
         [
             self.coord(0, ijk[0] as i64),
-            if self.data2d { self.pointmin[1] } else { self.coord(1, ijk[1] as i64) },
+            if self.data2d {
+                self.pointmin[1]
+            } else {
+                self.coord(1, ijk[1] as i64)
+            },
             self.coord(2, ijk[2] as i64),
         ]
     }

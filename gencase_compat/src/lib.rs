@@ -112,7 +112,11 @@ impl GeneratedCase {
     }
     /// Particles of one kind.
     pub fn count(&self, k: BlockKind) -> usize {
-        self.blocks.iter().filter(|b| b.kind == k).map(|b| b.count).sum()
+        self.blocks
+            .iter()
+            .filter(|b| b.kind == k)
+            .map(|b| b.count)
+            .sum()
     }
     /// The log GenCase prints (the essential lines of `<case>.out`).
     pub fn log_text(&self) -> String {
@@ -121,26 +125,41 @@ impl GeneratedCase {
 }
 
 fn default_name(def_path: &Path) -> String {
-    let stem = def_path.file_stem().and_then(|s| s.to_str()).unwrap_or("Case");
+    let stem = def_path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("Case");
     stem.strip_suffix("_Def").unwrap_or(stem).to_string()
 }
 
 fn mkconfig(ctx: &Ctx, cd: &xml::Element) -> Result<MkConfig> {
     let Some(m) = cd.child("mkconfig") else {
-        return Ok(MkConfig { boundcount: 240, fluidcount: 9 });
+        return Ok(MkConfig {
+            boundcount: 240,
+            fluidcount: 9,
+        });
     };
     ctx.check_attrs(m, &["boundcount", "fluidcount"])?;
     let b = ctx.int(m, "boundcount")?;
     let f = ctx.int(m, "fluidcount")?;
     if b < 0 || f < 0 || b + f > 65534 {
-        return Err(ctx.err(m, "boundcount and fluidcount must be >= 0 with a sum below 65535"));
+        return Err(ctx.err(
+            m,
+            "boundcount and fluidcount must be >= 0 with a sum below 65535",
+        ));
     }
     for c in m.active_elements() {
         if c.name != "mkorientbound" && c.name != "mkorientfluid" {
-            return Err(ctx.err(c, "unknown element in <mkconfig> (expected mkorientbound, mkorientfluid)"));
+            return Err(ctx.err(
+                c,
+                "unknown element in <mkconfig> (expected mkorientbound, mkorientfluid)",
+            ));
         }
     }
-    Ok(MkConfig { boundcount: b as u32, fluidcount: f as u32 })
+    Ok(MkConfig {
+        boundcount: b as u32,
+        fluidcount: f as u32,
+    })
 }
 
 /// mkbound values named by `<motion>` (`objreal ref`, recursively inside `obj`).
@@ -175,8 +194,14 @@ fn set_predefined(ctx: &mut Ctx, name: &str, cdef: &constants::ConstDef) {
 /// Generate a case from its definition file.
 pub fn generate(def_path: &Path, opts: &Options) -> Result<GeneratedCase> {
     let doc = xml::parse_file(def_path)?;
-    let name = opts.case_name.clone().unwrap_or_else(|| default_name(def_path));
-    let mut ctx = Ctx { file: def_path.to_path_buf(), vars: Default::default() };
+    let name = opts
+        .case_name
+        .clone()
+        .unwrap_or_else(|| default_name(def_path));
+    let mut ctx = Ctx {
+        file: def_path.to_path_buf(),
+        vars: Default::default(),
+    };
     let root = &doc.root;
     if root.name != "case" {
         return Err(ctx.err(root, "the root element must be <case>"));
@@ -193,7 +218,10 @@ pub fn generate(def_path: &Path, opts: &Options) -> Result<GeneratedCase> {
                     draw::define_vars(&mut ctx, c)?
                 }
                 "exportvar" | "delvar" | "printf" => {}
-                _ => return Err(ctx.err(c, "unknown element in <predefinition> (expected newvar, newvarcte, setvar, ...)")),
+                _ => return Err(ctx.err(
+                    c,
+                    "unknown element in <predefinition> (expected newvar, newvarcte, setvar, ...)",
+                )),
             }
         }
     }
@@ -209,7 +237,10 @@ pub fn generate(def_path: &Path, opts: &Options) -> Result<GeneratedCase> {
             v.set_predef(&format!("PosMax_{s}"), Value::Num(dom.pointmax[a]));
         }
         v.set_predef("Data2D", Value::Num(if dom.data2d { 1.0 } else { 0.0 }));
-        v.set_predef("Data2DPosy", Value::Num(if dom.data2d { dom.pointmin[1] } else { 0.0 }));
+        v.set_predef(
+            "Data2DPosy",
+            Value::Num(if dom.data2d { dom.pointmin[1] } else { 0.0 }),
+        );
         v.set_predef("H", Value::Num(h));
         v.set_predef("MassBound", Value::Num(cdef.massbound.unwrap_or(mass)));
         v.set_predef("MassFluid", Value::Num(cdef.massfluid.unwrap_or(mass)));
@@ -245,7 +276,8 @@ pub fn generate(def_path: &Path, opts: &Options) -> Result<GeneratedCase> {
     let moving_mk: BTreeSet<u32> = mrefs.iter().map(|r| r.0).collect();
 
     // Collect node indices per global mk (the grid is already in particle order).
-    let mut per_mk: Vec<Vec<u32>> = vec![Vec::new(); (mkcfg.boundcount + mkcfg.fluidcount + 2) as usize];
+    let mut per_mk: Vec<Vec<u32>> =
+        vec![Vec::new(); (mkcfg.boundcount + mkcfg.fluidcount + 2) as usize];
     for (l, &m) in grid.iter().enumerate() {
         if m != 0 {
             if let Some(v) = per_mk.get_mut(m as usize) {
@@ -268,7 +300,9 @@ pub fn generate(def_path: &Path, opts: &Options) -> Result<GeneratedCase> {
             }
         }
     };
-    let mut order: Vec<u32> = (1..per_mk.len() as u32).filter(|&m| !per_mk[m as usize].is_empty()).collect();
+    let mut order: Vec<u32> = (1..per_mk.len() as u32)
+        .filter(|&m| !per_mk[m as usize].is_empty())
+        .collect();
     order.sort_by_key(|&m| (kind_of(m), m));
     let np: usize = order.iter().map(|&m| per_mk[m as usize].len()).sum();
     if np == 0 {
@@ -292,8 +326,19 @@ pub fn generate(def_path: &Path, opts: &Options) -> Result<GeneratedCase> {
         } else {
             None
         };
-        let mktype = if kind == BlockKind::Fluid { m - mkcfg.mkfluidfirst() } else { m - mbf };
-        blocks.push(Block { kind, mktype, mk: m, begin: pos.len(), count: nodes.len(), refmotion });
+        let mktype = if kind == BlockKind::Fluid {
+            m - mkcfg.mkfluidfirst()
+        } else {
+            m - mbf
+        };
+        blocks.push(Block {
+            kind,
+            mktype,
+            mk: m,
+            begin: pos.len(),
+            count: nodes.len(),
+            refmotion,
+        });
         for &l in nodes {
             let ijk = dom.ijk(l as usize);
             pos.push(dom.pos(ijk));
@@ -326,10 +371,16 @@ pub fn generate(def_path: &Path, opts: &Options) -> Result<GeneratedCase> {
         }
     }
     let g = constants::gmag(cdef.gravity);
-    let depth = if nfluid == 0 || g == 0.0 { 0.0 } else { zmax - zmin };
+    let depth = if nfluid == 0 || g == 0.0 {
+        0.0
+    } else {
+        zmax - zmin
+    };
     if cdef.hswl.is_none() {
         if nfluid == 0 {
-            warnings.push("Automatic maximum depth is zero since there are no fluid particles.".to_string());
+            warnings.push(
+                "Automatic maximum depth is zero since there are no fluid particles.".to_string(),
+            );
         } else if g == 0.0 {
             warnings.push("Automatic maximum depth is zero since gravity is zero.".to_string());
         }
@@ -395,7 +446,11 @@ fn initial_density(
     let mut kind = vec![0u8; dom.len()];
     let mut ztop = f64::NEG_INFINITY;
     for b in blocks {
-        let w = if b.kind == BlockKind::Fluid || b.kind == BlockKind::Floating { 1 } else { 2 };
+        let w = if b.kind == BlockKind::Fluid || b.kind == BlockKind::Floating {
+            1
+        } else {
+            2
+        };
         for p in b.begin..b.begin + b.count {
             let [i, j, k] = node_of[p];
             kind[dom.lin(i, j, k)] = w;
@@ -423,7 +478,11 @@ fn initial_density(
     for b in blocks.iter().filter(|b| b.kind == BlockKind::Fluid) {
         for p in b.begin..b.begin + b.count {
             let [i, j, k] = node_of[p];
-            let t = if c.rhopgradient == 2 { dom.coord(2, seg_top[dom.lin(i, j, k)] as i64) } else { ztop };
+            let t = if c.rhopgradient == 2 {
+                dom.coord(2, seg_top[dom.lin(i, j, k)] as i64)
+            } else {
+                ztop
+            };
             let d = t - pos[p][2];
             let v = c.rhop0 * (1.0 + c.rhop0 * g * d / c.b).powf(1.0 / c.gamma);
             rhop[p] = v as f32;

@@ -9,7 +9,7 @@ fn thousands(n: usize) -> String {
     let s = n.to_string();
     let mut out = String::new();
     for (i, c) in s.chars().enumerate() {
-        if i > 0 && (s.len() - i) % 3 == 0 {
+        if i > 0 && (s.len() - i).is_multiple_of(3) {
             out.push(',');
         }
         out.push(c);
@@ -26,12 +26,21 @@ pub fn log_text(gc: &GeneratedCase) -> String {
     let d = &gc.domain;
     let c = &gc.constants;
     let mut s = String::new();
-    s.push_str(&format!("Case limits: {} - {}\n", p3(d.origin), p3(d.pointmax)));
+    s.push_str(&format!(
+        "Case limits: {} - {}\n",
+        p3(d.origin),
+        p3(d.pointmax)
+    ));
     s.push_str(&format!("Distance between points (Dp): {}\n", g(d.dp)));
     if let Some(r) = d.pointref {
         s.push_str(&format!("Reference position: {}\n", p3(r)));
     }
-    s.push_str(&format!("Case domain: (0,0,0)-({},{},{})\n", d.n[0] - 1, d.n[1] - 1, d.n[2] - 1));
+    s.push_str(&format!(
+        "Case domain: (0,0,0)-({},{},{})\n",
+        d.n[0] - 1,
+        d.n[1] - 1,
+        d.n[2] - 1
+    ));
     s.push_str(&format!(
         "Domain points: {} x {} x {} = {}\n\n",
         d.n[0],
@@ -48,10 +57,17 @@ pub fn log_text(gc: &GeneratedCase) -> String {
     ];
     for (i, b) in gc.blocks.iter().enumerate() {
         if i == 0 || gc.blocks[i - 1].kind != b.kind {
-            let k = kinds.iter().find(|k| k.0 == b.kind).map(|k| k.1).unwrap_or("");
+            let k = kinds
+                .iter()
+                .find(|k| k.0 == b.kind)
+                .map(|k| k.1)
+                .unwrap_or("");
             s.push_str(&format!("Points -> {k} particles:\n"));
         }
-        s.push_str(&format!("  block[{:3}] (mk:{:3}): {:6}  --> {:6}\n", i, b.mk, b.count, b.count));
+        s.push_str(&format!(
+            "  block[{:3}] (mk:{:3}): {:6}  --> {:6}\n",
+            i, b.mk, b.count, b.count
+        ));
     }
     s.push_str("\nParticle summary:\n");
     for (k, _, label) in kinds {
@@ -105,7 +121,11 @@ pub fn log_text(gc: &GeneratedCase) -> String {
     };
     s.push_str(&format!("Maximum depth: {} {auto}\n", g(c.hswl)));
     let a = |b: bool| if b { "(automatic)" } else { "(fixed)" };
-    s.push_str(&format!("Speed of system: {} {}\n", g(c.speedsystem), a(c.speedsystem_auto)));
+    s.push_str(&format!(
+        "Speed of system: {} {}\n",
+        g(c.speedsystem),
+        a(c.speedsystem_auto)
+    ));
     if c.speedsound_auto {
         let gm = crate::constants::gmag(c.gravity);
         s.push_str("Speed of sound: max(coefsound*speedsystem,10*sqrt(g*depth))\n");
@@ -116,7 +136,11 @@ pub fn log_text(gc: &GeneratedCase) -> String {
             g(10.0 * (gm * c.hswl).sqrt())
         ));
     }
-    s.push_str(&format!("Speed of sound: {} {}\n\n", g(c.speedsound), a(c.speedsound_auto)));
+    s.push_str(&format!(
+        "Speed of sound: {} {}\n\n",
+        g(c.speedsound),
+        a(c.speedsound_auto)
+    ));
     s.push_str(&format!("Coefh:{:.6} (hdp:{:.6})\n\n", c.coefh, c.hdp));
     s.push_str("Particle limits:\n");
     for (i, ax) in ["X", "Y", "Z"].iter().enumerate() {

@@ -47,7 +47,11 @@ impl Ctx {
             if !allowed.contains(&c.name.as_str()) {
                 return Err(self.err(
                     c,
-                    format!("unknown element inside <{}> (expected {})", e.name, allowed.join(", ")),
+                    format!(
+                        "unknown element inside <{}> (expected {})",
+                        e.name,
+                        allowed.join(", ")
+                    ),
                 ));
             }
         }
@@ -78,7 +82,9 @@ impl Ctx {
     }
     /// Optional integer attribute.
     pub fn int_opt(&self, e: &Element, name: &str) -> Result<Option<i64>> {
-        let Some(s) = e.attr(name) else { return Ok(None) };
+        let Some(s) = e.attr(name) else {
+            return Ok(None);
+        };
         let v = if s.trim_start().starts_with('#') {
             self.num(e, name)?
         } else {
@@ -95,20 +101,27 @@ impl Ctx {
     }
     /// Optional boolean attribute (`true`/`false` any case, `1`/`0`).
     pub fn bool_opt(&self, e: &Element, name: &str) -> Result<Option<bool>> {
-        let Some(s) = e.attr(name) else { return Ok(None) };
+        let Some(s) = e.attr(name) else {
+            return Ok(None);
+        };
         let t = s.trim();
         if let Some(x) = t.strip_prefix('#') {
             let v = expr::eval(x, &self.vars)
                 .map_err(|m| self.err(e, format!("attribute '{name}': {m}")))?;
             return match v {
                 expr::Value::Num(n) => Ok(Some(n != 0.0)),
-                expr::Value::Str(_) => Err(self.err(e, format!("attribute '{name}': not a boolean"))),
+                expr::Value::Str(_) => {
+                    Err(self.err(e, format!("attribute '{name}': not a boolean")))
+                }
             };
         }
         match t.to_ascii_lowercase().as_str() {
             "true" | "1" => Ok(Some(true)),
             "false" | "0" => Ok(Some(false)),
-            _ => Err(self.err(e, format!("attribute '{name}': '{s}' is not a boolean (true/false/1/0)"))),
+            _ => Err(self.err(
+                e,
+                format!("attribute '{name}': '{s}' is not a boolean (true/false/1/0)"),
+            )),
         }
     }
     /// Boolean attribute with default.

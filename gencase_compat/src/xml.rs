@@ -45,7 +45,10 @@ pub struct Document {
 impl Element {
     /// New element without attributes.
     pub fn new(name: &str) -> Self {
-        Element { name: name.to_string(), ..Default::default() }
+        Element {
+            name: name.to_string(),
+            ..Default::default()
+        }
     }
     /// Builder: append an attribute.
     pub fn with(mut self, k: &str, v: impl Into<String>) -> Self {
@@ -54,7 +57,10 @@ impl Element {
     }
     /// Raw attribute text.
     pub fn attr(&self, name: &str) -> Option<&str> {
-        self.attrs.iter().find(|(k, _)| k == name).map(|(_, v)| v.as_str())
+        self.attrs
+            .iter()
+            .find(|(k, _)| k == name)
+            .map(|(_, v)| v.as_str())
     }
     /// Set or append an attribute (keeps the position of an existing one).
     pub fn set_attr(&mut self, name: &str, v: impl Into<String>) {
@@ -150,7 +156,10 @@ fn line_at(src: &str, pos: usize, cache: &mut (usize, usize)) -> usize {
     // Rows are counted incrementally: events arrive in document order.
     let pos = pos.min(src.len());
     if pos >= cache.0 {
-        cache.1 += src.as_bytes()[cache.0..pos].iter().filter(|&&b| b == b'\n').count();
+        cache.1 += src.as_bytes()[cache.0..pos]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count();
         cache.0 = pos;
     }
     cache.1 + 1
@@ -193,7 +202,9 @@ pub fn parse_str(src: &str, file: &Path) -> Result<Document> {
                 close(&mut stack, &mut root, el, file, line)?;
             }
             Event::End(_) => {
-                let el = stack.pop().ok_or_else(|| err(line, "unexpected end tag".into()))?;
+                let el = stack
+                    .pop()
+                    .ok_or_else(|| err(line, "unexpected end tag".into()))?;
                 close(&mut stack, &mut root, el, file, line)?;
             }
             Event::Text(t) => {
@@ -225,16 +236,31 @@ pub fn parse_str(src: &str, file: &Path) -> Result<Document> {
     }
     if !stack.is_empty() {
         let l = line_at(src, src.len(), &mut cache);
-        return Err(err(l, format!("element <{}> is not closed", stack[stack.len() - 1].name)));
+        return Err(err(
+            l,
+            format!("element <{}> is not closed", stack[stack.len() - 1].name),
+        ));
     }
     let root = root.ok_or_else(|| err(1, "no root element".into()))?;
     // Whitespace-only text is layout, not content.
-    Ok(Document { decl, prolog, root: strip_blank(root) })
+    Ok(Document {
+        decl,
+        prolog,
+        root: strip_blank(root),
+    })
 }
 
-fn build_element(s: &quick_xml::events::BytesStart<'_>, line: usize, file: &Path) -> Result<Element> {
+fn build_element(
+    s: &quick_xml::events::BytesStart<'_>,
+    line: usize,
+    file: &Path,
+) -> Result<Element> {
     let name = s.name().as_ref().to_string();
-    let mut el = Element { name, line, ..Default::default() };
+    let mut el = Element {
+        name,
+        line,
+        ..Default::default()
+    };
     for a in s.attributes() {
         let a = a.map_err(|e| GenCaseError {
             file: file.to_path_buf(),
@@ -313,7 +339,9 @@ fn escape_attr(v: &str) -> String {
 }
 
 fn escape_text(v: &str) -> String {
-    v.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    v.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 /// Write one element (and its subtree) at `depth` levels of 4-space indentation.

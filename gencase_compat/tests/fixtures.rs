@@ -38,11 +38,18 @@ fn real_blocks(dir: &Path, name: &str) -> Vec<(u32, usize, usize)> {
     let mut out = Vec::new();
     for l in x.lines() {
         let l = l.trim();
-        if !(l.starts_with("<fixed mkbound") || l.starts_with("<moving") || l.starts_with("<floating mkbound") || l.starts_with("<fluid mkfluid")) {
+        if !(l.starts_with("<fixed mkbound")
+            || l.starts_with("<moving")
+            || l.starts_with("<floating mkbound")
+            || l.starts_with("<fluid mkfluid"))
+        {
             continue;
         }
         let get = |k: &str| -> usize {
-            let p = l.find(&format!(" {k}=\"")).map(|p| p + k.len() + 3).unwrap_or(0);
+            let p = l
+                .find(&format!(" {k}=\""))
+                .map(|p| p + k.len() + 3)
+                .unwrap_or(0);
             l[p..].split('"').next().unwrap_or("0").parse().unwrap_or(0)
         };
         out.push((get("mk") as u32, get("begin"), get("count")));
@@ -66,16 +73,32 @@ fn dump_diff(gc: &gencase_compat::GeneratedCase, bi: &common::Bi4, real: &[(u32,
             .collect();
         let missing: Vec<_> = r.difference(&o).collect();
         let extra: Vec<_> = o.difference(&r).collect();
-        println!("mk {mk}: missing {} {:?}", missing.len(), &missing[..missing.len().min(60)]);
-        println!("mk {mk}: extra   {} {:?}", extra.len(), &extra[..extra.len().min(60)]);
+        println!(
+            "mk {mk}: missing {} {:?}",
+            missing.len(),
+            &missing[..missing.len().min(60)]
+        );
+        println!(
+            "mk {mk}: extra   {} {:?}",
+            extra.len(),
+            &extra[..extra.len().min(60)]
+        );
     }
     let c = &gc.constants;
     let mut shown = 0;
     for i in 0..gc.np().min(bi.rhop.len()) {
         if gc.rhop[i] != bi.rhop[i] && shown < 40 {
             shown += 1;
-            let depth = |r: f32| ((r as f64 / c.rhop0).powf(c.gamma) - 1.0) * c.b / (c.rhop0 * 9.81) / d.dp;
-            println!("rhop idp {i} at {:?}: ours {} (d {:.3}) real {} (d {:.3})", key(&gc.pos[i]), gc.rhop[i], depth(gc.rhop[i]), bi.rhop[i], depth(bi.rhop[i]));
+            let depth =
+                |r: f32| ((r as f64 / c.rhop0).powf(c.gamma) - 1.0) * c.b / (c.rhop0 * 9.81) / d.dp;
+            println!(
+                "rhop idp {i} at {:?}: ours {} (d {:.3}) real {} (d {:.3})",
+                key(&gc.pos[i]),
+                gc.rhop[i],
+                depth(gc.rhop[i]),
+                bi.rhop[i],
+                depth(bi.rhop[i])
+            );
         }
     }
 }
@@ -110,7 +133,10 @@ fn check_case(dir: &Path) -> Result<Outcome, String> {
         dump_diff(&gc, &bi, &real_blocks(dir, &name));
     }
     if bi.posd.len() != gc.np() {
-        fail(format!("np {} != bi4 {}", gc.np(), bi.posd.len()), &mut notes);
+        fail(
+            format!("np {} != bi4 {}", gc.np(), bi.posd.len()),
+            &mut notes,
+        );
     } else {
         let dp = gc.constants.dp;
         let mut exact = 0;
@@ -126,7 +152,13 @@ fn check_case(dir: &Path) -> Result<Outcome, String> {
         }
         if bad > 0 {
             let i = first_bad.unwrap_or(0);
-            fail(format!("{bad} positions differ (first idp {i}: ours {:?} real {:?})", gc.pos[i], bi.posd[i]), &mut notes);
+            fail(
+                format!(
+                    "{bad} positions differ (first idp {i}: ours {:?} real {:?})",
+                    gc.pos[i], bi.posd[i]
+                ),
+                &mut notes,
+            );
         }
         notes.push(format!("pos bit-exact {exact}/{}", gc.np()));
         let mut rexact = 0;
@@ -148,7 +180,13 @@ fn check_case(dir: &Path) -> Result<Outcome, String> {
     }
     use common::Val;
     let c = &gc.constants;
-    for (k, v) in [("H", c.h), ("B", c.b), ("MassBound", c.massbound), ("MassFluid", c.massfluid), ("Dp", c.dp)] {
+    for (k, v) in [
+        ("H", c.h),
+        ("B", c.b),
+        ("MassBound", c.massbound),
+        ("MassFluid", c.massfluid),
+        ("Dp", c.dp),
+    ] {
         match bi.root.get(k) {
             Some(Val::F64(r)) => {
                 if *r != v {
@@ -163,7 +201,10 @@ fn check_case(dir: &Path) -> Result<Outcome, String> {
             _ => fail(format!("bi4 lacks {k}"), &mut notes),
         }
     }
-    for (k, v) in [("CasePosMin", gc.case_pos_min), ("CasePosMax", gc.case_pos_max)] {
+    for (k, v) in [
+        ("CasePosMin", gc.case_pos_min),
+        ("CasePosMax", gc.case_pos_max),
+    ] {
         if let Some(Val::D3(r)) = bi.root.get(k) {
             if (0..3).any(|a| (r[a] - v[a]).abs() > 1e-9 * c.dp) {
                 fail(format!("{k} {v:?} != bi4 {r:?}"), &mut notes);
@@ -171,13 +212,26 @@ fn check_case(dir: &Path) -> Result<Outcome, String> {
         }
     }
     // Case.xml sections.
-    let real = std::fs::read_to_string(dir.join(format!("{name}.xml"))).map_err(|e| e.to_string())?.replace("\r\n", "\n");
-    for tag in ["particles", "constants", "motion", "uservars", "vtkout", "parameters"] {
+    let real = std::fs::read_to_string(dir.join(format!("{name}.xml")))
+        .map_err(|e| e.to_string())?
+        .replace("\r\n", "\n");
+    for tag in [
+        "particles",
+        "constants",
+        "motion",
+        "uservars",
+        "vtkout",
+        "parameters",
+    ] {
         let ex = section(real.split("<execution>").nth(1).unwrap_or(""), tag);
         let ou = section(gc.case_xml.split("<execution>").nth(1).unwrap_or(""), tag);
         if ex != ou {
             let core = ["particles", "constants", "motion"].contains(&tag);
-            let msg = format!("Case.xml <{tag}> differs:\n--- real\n{}\n--- ours\n{}", ex.unwrap_or_default(), ou.unwrap_or_default());
+            let msg = format!(
+                "Case.xml <{tag}> differs:\n--- real\n{}\n--- ours\n{}",
+                ex.unwrap_or_default(),
+                ou.unwrap_or_default()
+            );
             if core {
                 fail(msg, &mut notes);
             } else {
@@ -221,8 +275,20 @@ fn all_fixtures() {
         if res == "FAIL" {
             failed.push(name.clone());
         }
-        let short: Vec<&String> = notes.iter().filter(|n| verbose || !n.contains('\n')).collect();
-        println!("{:<20} {:<8} {}", name, res, short.iter().map(|s| s.as_str()).collect::<Vec<_>>().join("; "));
+        let short: Vec<&String> = notes
+            .iter()
+            .filter(|n| verbose || !n.contains('\n'))
+            .collect();
+        println!(
+            "{:<20} {:<8} {}",
+            name,
+            res,
+            short
+                .iter()
+                .map(|s| s.as_str())
+                .collect::<Vec<_>>()
+                .join("; ")
+        );
         if verbose {
             if let Err(e) = &r {
                 println!("    {e}");

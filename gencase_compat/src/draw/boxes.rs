@@ -35,14 +35,18 @@ pub(super) fn box_corners(en: &Engine, e: &Element) -> Result<([f64; 3], [f64; 3
 
 /// `<layers vdp="0,1,…"/>` values (default one layer at 0).
 pub(super) fn layers(en: &Engine, e: &Element) -> Result<Vec<f64>> {
-    let Some(l) = e.child("layers") else { return Ok(vec![0.0]) };
+    let Some(l) = e.child("layers") else {
+        return Ok(vec![0.0]);
+    };
     en.ctx.check_attrs(l, &["vdp"])?;
     let txt = en.ctx.text(l, "vdp")?;
     let mut out = Vec::new();
     for w in txt.split(',') {
         let w = w.trim();
         if w.ends_with('*') {
-            return Err(en.ctx.err(l, format!("layer value '{w}' with '*' is not supported")));
+            return Err(en
+                .ctx
+                .err(l, format!("layer value '{w}' with '*' is not supported")));
         }
         let v = crate::expr::eval_num(w, &en.ctx.vars)
             .map_err(|m| en.ctx.err(l, format!("attribute 'vdp': {m}")))?;
@@ -119,7 +123,10 @@ fn raster(en: &mut Engine, a: [i64; 3], b: [i64; 3], faces: u8, solid: bool) {
             for k in r[2].0..=r[2].1 {
                 let c = [i as i64, j as i64, k as i64];
                 let on = |ax: usize, lo: u8, hi: u8| -> (bool, bool) {
-                    (c[ax] == a[ax] && faces_used & lo != 0, c[ax] == b[ax] && faces_used & hi != 0)
+                    (
+                        c[ax] == a[ax] && faces_used & lo != 0,
+                        c[ax] == b[ax] && faces_used & hi != 0,
+                    )
                 };
                 let x = on(0, LEFT, RIGHT);
                 let y = on(1, FRONT, BACK);
@@ -145,13 +152,17 @@ fn raster(en: &mut Engine, a: [i64; 3], b: [i64; 3], faces: u8, solid: bool) {
 /// `<drawbox>`.
 pub(super) fn draw_box(en: &mut Engine, e: &Element) -> Result<()> {
     en.ctx.check_attrs(e, &["objname"])?;
-    en.ctx.check_children(e, &["boxfill", "point", "size", "endpoint", "layers"])?;
+    en.ctx
+        .check_children(e, &["boxfill", "point", "size", "endpoint", "layers"])?;
     let (faces, solid) = boxfill(en, e)?;
     let (p0, p1) = box_corners(en, e)?;
     let lays = layers(en, e)?;
     let points = en.begin_shape(e)?;
     let Some((lo, hi)) = world_box(en, p0, p1) else {
-        return Err(en.ctx.err(e, "drawbox under a rotation is not supported yet by gencase_compat"));
+        return Err(en.ctx.err(
+            e,
+            "drawbox under a rotation is not supported yet by gencase_compat",
+        ));
     };
     if !points {
         return Ok(());
@@ -165,8 +176,16 @@ pub(super) fn draw_box(en: &mut Engine, e: &Element) -> Result<()> {
         let masks = [(LEFT, RIGHT), (FRONT, BACK), (BOTTOM, TOP)];
         for ax in 0..3 {
             // Only the selected faces move with the layer offset (open sides stay put).
-            let l = if sel & masks[ax].0 != 0 { lo[ax] - off } else { lo[ax] };
-            let h = if sel & masks[ax].1 != 0 { hi[ax] + off } else { hi[ax] };
+            let l = if sel & masks[ax].0 != 0 {
+                lo[ax] - off
+            } else {
+                lo[ax]
+            };
+            let h = if sel & masks[ax].1 != 0 {
+                hi[ax] + off
+            } else {
+                hi[ax]
+            };
             let fa = dom.index_of(ax, l);
             let fb = dom.index_of(ax, h);
             if !fa.is_finite() || !fb.is_finite() || fa.abs() > 1e15 || fb.abs() > 1e15 {
@@ -193,24 +212,37 @@ struct FillKinds {
 /// `<fillbox x y z>`: flood fill from the seed through nodes of the given kinds inside the box.
 pub(super) fn fill_box(en: &mut Engine, e: &Element) -> Result<()> {
     en.ctx.check_attrs(e, &["x", "y", "z", "objname"])?;
-    en.ctx.check_children(e, &["modefill", "point", "size", "endpoint"])?;
+    en.ctx
+        .check_children(e, &["modefill", "point", "size", "endpoint"])?;
     let seed = en.ctx.xyz(e, Some(0.0))?;
     let mf = en.ctx.child(e, "modefill")?;
     en.ctx.check_attrs(mf, &[])?;
-    let mut kinds = FillKinds { void: false, fluid: false, bound: false };
+    let mut kinds = FillKinds {
+        void: false,
+        fluid: false,
+        bound: false,
+    };
     for w in mf.text().split('|') {
         match w.trim() {
             "void" => kinds.void = true,
             "fluid" => kinds.fluid = true,
             "bound" => kinds.bound = true,
-            w => return Err(en.ctx.err(mf, format!("unknown modefill '{w}' (expected void, fluid or bound)"))),
+            w => {
+                return Err(en.ctx.err(
+                    mf,
+                    format!("unknown modefill '{w}' (expected void, fluid or bound)"),
+                ))
+            }
         }
     }
     let (p0, p1) = box_corners(en, e)?;
     let points = en.begin_shape(e)?;
     en.fillbox_ran = true;
     let Some((lo, hi)) = world_box(en, p0, p1) else {
-        return Err(en.ctx.err(e, "fillbox under a rotation is not supported yet by gencase_compat"));
+        return Err(en.ctx.err(
+            e,
+            "fillbox under a rotation is not supported yet by gencase_compat",
+        ));
     };
     if !points {
         return Ok(());
@@ -224,7 +256,10 @@ pub(super) fn fill_box(en: &mut Engine, e: &Element) -> Result<()> {
         let (a, b) = if dom.data2d && ax == 1 {
             (0.0, 0.0)
         } else {
-            (dom.index_of(ax, lo[ax]) + 1.0, dom.index_of(ax, hi[ax]) - 1.0)
+            (
+                dom.index_of(ax, lo[ax]) + 1.0,
+                dom.index_of(ax, hi[ax]) - 1.0,
+            )
         };
         match dom.clamp(ax, a, b) {
             Some(x) => r[ax] = x,
@@ -233,7 +268,11 @@ pub(super) fn fill_box(en: &mut Engine, e: &Element) -> Result<()> {
     }
     let mut si = [0usize; 3];
     for ax in 0..3 {
-        let k = if dom.data2d && ax == 1 { 0.0 } else { dom.index_of(ax, s[ax]) };
+        let k = if dom.data2d && ax == 1 {
+            0.0
+        } else {
+            dom.index_of(ax, s[ax])
+        };
         if k < r[ax].0 as f64 || k > r[ax].1 as f64 {
             return Ok(()); // seed outside the fill box: nothing to fill
         }

@@ -1,6 +1,8 @@
 //! Affine transformation of shape coordinates (move/scale/rotate…), post-multiplied like OpenGL:
 //! a later command applies to shape coordinates *before* the earlier ones (gencase.md §8.2).
 
+#![allow(clippy::needless_range_loop)] // index loops read like the matrix formulas
+
 /// 3×4 affine matrix (rotation/scale part and translation column).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Mat(pub [[f64; 4]; 3]);
@@ -14,7 +16,11 @@ impl Default for Mat {
 impl Mat {
     /// Identity.
     pub fn identity() -> Mat {
-        Mat([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]])
+        Mat([
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+        ])
     }
     /// Translation.
     pub fn translation(t: [f64; 3]) -> Mat {
@@ -53,7 +59,11 @@ impl Mat {
             }
         }
         // Rotate about p: T(p)·R·T(−p).
-        Some(Mat::translation(p).mul(&m).mul(&Mat::translation([-p[0], -p[1], -p[2]])))
+        Some(
+            Mat::translation(p)
+                .mul(&m)
+                .mul(&Mat::translation([-p[0], -p[1], -p[2]])),
+        )
     }
     /// self · o.
     pub fn mul(&self, o: &Mat) -> Mat {

@@ -124,7 +124,12 @@ impl<'a> Engine<'a> {
             mstack: Vec::new(),
             drawpoints: true,
             drawshapes: true,
-            shapemode: ShapeMode { dp: true, actual: false, bound: true, fluid: true },
+            shapemode: ShapeMode {
+                dp: true,
+                actual: false,
+                bound: true,
+                fluid: true,
+            },
             collected: BTreeSet::new(),
             lists: HashMap::new(),
             depth: 0,
@@ -148,7 +153,12 @@ impl<'a> Engine<'a> {
                     }
                     main = Some(e.clone());
                 }
-                _ => return Err(self.ctx.err(e, "unknown element in <commands> (expected list or mainlist)")),
+                _ => {
+                    return Err(self.ctx.err(
+                        e,
+                        "unknown element in <commands> (expected list or mainlist)",
+                    ))
+                }
             }
         }
         let main = main.ok_or_else(|| self.ctx.err(cmds, "missing <mainlist>"))?;
@@ -176,7 +186,9 @@ impl<'a> Engine<'a> {
     /// Check the draw state before a shape; returns false when the shape must not touch particles.
     pub(crate) fn begin_shape(&mut self, e: &Element) -> Result<bool> {
         if self.cur == Cur::Unset {
-            return Err(self.ctx.err(e, "drawing before any setmkfluid/setmkbound/setmkvoid"));
+            return Err(self
+                .ctx
+                .err(e, "drawing before any setmkfluid/setmkbound/setmkvoid"));
         }
         if let Cur::Mk(m) = self.cur {
             let is_fluid = self.mkcfg.is_fluid(m);
@@ -192,12 +204,23 @@ impl<'a> Engine<'a> {
     fn set_mk(&mut self, e: &Element, fluid: bool) -> Result<()> {
         self.ctx.check_attrs(e, &["mk", "name"])?;
         let mk = self.ctx.int(e, "mk")?;
-        let count = if fluid { self.mkcfg.fluidcount } else { self.mkcfg.boundcount };
+        let count = if fluid {
+            self.mkcfg.fluidcount
+        } else {
+            self.mkcfg.boundcount
+        };
         if mk < 0 || mk as u64 >= count as u64 {
             let kind = if fluid { "fluidcount" } else { "boundcount" };
-            return Err(self.ctx.err(e, format!("mk {mk} out of range (expected 0 <= mk < {kind} = {count})")));
+            return Err(self.ctx.err(
+                e,
+                format!("mk {mk} out of range (expected 0 <= mk < {kind} = {count})"),
+            ));
         }
-        let first = if fluid { self.mkcfg.mkfluidfirst() } else { self.mkcfg.mkboundfirst() };
+        let first = if fluid {
+            self.mkcfg.mkfluidfirst()
+        } else {
+            self.mkcfg.mkboundfirst()
+        };
         let g = first as u64 + mk as u64;
         if g > u16::MAX as u64 {
             return Err(self.ctx.err(e, "global mk above 65535"));
@@ -215,7 +238,12 @@ impl<'a> Engine<'a> {
                     "face" => Mode::Face,
                     "solid" => Mode::Solid,
                     "wire" => Mode::Wire,
-                    m => return Err(self.ctx.err(e, format!("unknown mode '{m}' (expected full, face, solid or wire)"))),
+                    m => {
+                        return Err(self.ctx.err(
+                            e,
+                            format!("unknown mode '{m}' (expected full, face, solid or wire)"),
+                        ))
+                    }
                 };
             }
             "setmkfluid" => self.set_mk(e, true)?,
@@ -244,7 +272,8 @@ impl<'a> Engine<'a> {
                 self.shapemode = sm;
             }
             "setactive" => {
-                self.ctx.check_attrs(e, &["drawpoints", "drawshapes", "vtkout"])?;
+                self.ctx
+                    .check_attrs(e, &["drawpoints", "drawshapes", "vtkout"])?;
                 if let Some(b) = self.ctx.bool_opt(e, "drawpoints")? {
                     self.drawpoints = b;
                 }
@@ -261,7 +290,11 @@ impl<'a> Engine<'a> {
                 self.ctx.check_attrs(e, &["mode"])?;
                 match self.ctx.text(e, "mode")?.trim() {
                     "full" | "inner" => {}
-                    m => return Err(self.ctx.err(e, format!("unknown mode '{m}' (expected full or inner)"))),
+                    m => {
+                        return Err(self
+                            .ctx
+                            .err(e, format!("unknown mode '{m}' (expected full or inner)")))
+                    }
                 }
             }
             "resetdraw" => {
@@ -281,7 +314,9 @@ impl<'a> Engine<'a> {
                     .cloned()
                     .ok_or_else(|| self.ctx.err(e, format!("unknown list '{n}'")))?;
                 if self.depth > 64 {
-                    return Err(self.ctx.err(e, "runlist nested too deeply (recursive list?)"));
+                    return Err(self
+                        .ctx
+                        .err(e, "runlist nested too deeply (recursive list?)"));
                 }
                 self.depth += 1;
                 for _ in 0..times.max(0) {
@@ -310,7 +345,8 @@ impl<'a> Engine<'a> {
             "rotateline" => {
                 self.ctx.check_attrs(e, &["ang"])?;
                 let ang = self.ctx.num(e, "ang")?;
-                let pts: Vec<&Element> = e.active_elements().filter(|c| c.name == "point").collect();
+                let pts: Vec<&Element> =
+                    e.active_elements().filter(|c| c.name == "point").collect();
                 if pts.len() != 2 {
                     return Err(self.ctx.err(e, "rotateline needs two <point> children"));
                 }
@@ -338,17 +374,25 @@ impl<'a> Engine<'a> {
                     .ok_or_else(|| self.ctx.err(e, "matrixload without a previous matrixsave"))?;
             }
             "shapeout" => {
-                self.ctx.check_attrs(e, &["file", "reset", "format", "savenormal"])?;
+                self.ctx
+                    .check_attrs(e, &["file", "reset", "format", "savenormal"])?;
                 let file = self.ctx.text(e, "file")?;
                 let reset = self.ctx.bool_or(e, "reset", true)?;
-                let mode = if self.shapemode.actual && !self.shapemode.dp { "Actual" } else { "Dp" };
+                let mode = if self.shapemode.actual && !self.shapemode.dp {
+                    "Actual"
+                } else {
+                    "Dp"
+                };
                 let name = if file.is_empty() {
                     format!("{}_{}.vtk", self.case_name, mode)
                 } else {
                     format!("{}_{}_{}.vtk", self.case_name, file, mode)
                 };
                 if !self.collected.is_empty() {
-                    self.vtkfiles.push(VtkFile { name, mks: self.collected.clone() });
+                    self.vtkfiles.push(VtkFile {
+                        name,
+                        mks: self.collected.clone(),
+                    });
                 }
                 if reset {
                     self.collected.clear();
@@ -363,7 +407,10 @@ impl<'a> Engine<'a> {
             "drawcylinder" => round::draw_cylinder(self, e)?,
             "drawsphere" => round::draw_sphere(self, e)?,
             n if KNOWN_UNSUPPORTED.contains(&n) => {
-                return Err(self.ctx.err(e, format!("command <{n}> is not supported yet by gencase_compat")))
+                return Err(self.ctx.err(
+                    e,
+                    format!("command <{n}> is not supported yet by gencase_compat"),
+                ))
             }
             n => return Err(self.ctx.err(e, format!("unknown command <{n}>"))),
         }
@@ -382,16 +429,66 @@ impl<'a> Engine<'a> {
 
 /// Commands of the GenCase language this crate recognises but does not implement yet.
 pub const KNOWN_UNSUPPORTED: &[&str] = &[
-    "drawellipsoid", "drawprism", "drawpyramid", "drawbeach", "drawextrude", "drawwave", "drawpoint",
-    "drawpoints", "drawline", "drawlines", "setlinebegin", "drawlineto", "drawtriangle",
-    "drawquadri", "drawtrianglesstrip", "drawtrianglesfan", "drawpolygon", "drawtriangles",
-    "drawfigure", "drawfilestl", "drawfileply", "drawfilevtk", "drawfilevtm", "drawfilecsv",
-    "drawbathymetry", "fillpoint", "fillvoidpoint", "fillfigure", "fillprism", "redraw",
-    "redrawbox", "redrawnear", "redrawnearbox", "rotateadv", "statesave", "stateload",
-    "dpctessave", "dpctesload", "dpctesreset", "setdpctes", "mksave", "mkload", "varssave",
-    "varsload", "abort", "setmknextfluid", "setmknextbound", "setmknextauto", "setmkbackvoid",
-    "setmkbackfluid", "setmkbackbound", "setmkbackclear", "setpattern", "setfrdrawmode",
-    "clipreset", "clipdomain", "clipplane", "clipbox", "cellsout", "pointsmkout",
+    "drawellipsoid",
+    "drawprism",
+    "drawpyramid",
+    "drawbeach",
+    "drawextrude",
+    "drawwave",
+    "drawpoint",
+    "drawpoints",
+    "drawline",
+    "drawlines",
+    "setlinebegin",
+    "drawlineto",
+    "drawtriangle",
+    "drawquadri",
+    "drawtrianglesstrip",
+    "drawtrianglesfan",
+    "drawpolygon",
+    "drawtriangles",
+    "drawfigure",
+    "drawfilestl",
+    "drawfileply",
+    "drawfilevtk",
+    "drawfilevtm",
+    "drawfilecsv",
+    "drawbathymetry",
+    "fillpoint",
+    "fillvoidpoint",
+    "fillfigure",
+    "fillprism",
+    "redraw",
+    "redrawbox",
+    "redrawnear",
+    "redrawnearbox",
+    "rotateadv",
+    "statesave",
+    "stateload",
+    "dpctessave",
+    "dpctesload",
+    "dpctesreset",
+    "setdpctes",
+    "mksave",
+    "mkload",
+    "varssave",
+    "varsload",
+    "abort",
+    "setmknextfluid",
+    "setmknextbound",
+    "setmknextauto",
+    "setmkbackvoid",
+    "setmkbackfluid",
+    "setmkbackbound",
+    "setmkbackclear",
+    "setpattern",
+    "setfrdrawmode",
+    "clipreset",
+    "clipdomain",
+    "clipplane",
+    "clipbox",
+    "cellsout",
+    "pointsmkout",
 ];
 
 /// `newvar`/`newvarcte`/`setvar` (+ `str` forms): each attribute defines one variable.
@@ -403,7 +500,10 @@ pub fn define_vars(ctx: &mut Ctx, e: &Element) -> Result<()> {
             continue;
         }
         let val = if is_str {
-            Value::Str(crate::expr::substitute(&v, &ctx.vars).map_err(|m| ctx.err(e, format!("variable '{k}': {m}")))?)
+            Value::Str(
+                crate::expr::substitute(&v, &ctx.vars)
+                    .map_err(|m| ctx.err(e, format!("variable '{k}': {m}")))?,
+            )
         } else {
             let src = v.trim().strip_prefix('#').unwrap_or(v.trim());
             match crate::expr::eval(src, &ctx.vars) {

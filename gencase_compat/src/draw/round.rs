@@ -23,7 +23,10 @@ const COVER: f64 = 0.5;
 fn points(en: &Engine, e: &Element, n: usize) -> Result<Vec<[f64; 3]>> {
     let pts: Vec<&Element> = e.active_elements().filter(|c| c.name == "point").collect();
     if pts.len() != n {
-        return Err(en.ctx.err(e, format!("expected {n} <point> child element(s), found {}", pts.len())));
+        return Err(en.ctx.err(
+            e,
+            format!("expected {n} <point> child element(s), found {}", pts.len()),
+        ));
     }
     let mut out = Vec::new();
     // GenCase snaps the defining points of rounded shapes to the nearest lattice node
@@ -45,7 +48,9 @@ fn points(en: &Engine, e: &Element, n: usize) -> Result<Vec<[f64; 3]>> {
 
 /// Parse a cylinder mask: a plain number is the raw bit set; `a | b` lists part indices 1, 2, 3.
 fn parse_mask(en: &Engine, e: &Element) -> Result<u8> {
-    let Some(m) = e.attr("mask") else { return Ok(0) };
+    let Some(m) = e.attr("mask") else {
+        return Ok(0);
+    };
     if m.contains('|') {
         let mut bits = 0u8;
         for w in m.split('|') {
@@ -53,14 +58,21 @@ fn parse_mask(en: &Engine, e: &Element) -> Result<u8> {
                 "1" => bits |= 1,
                 "2" => bits |= 2,
                 "3" => bits |= 4,
-                w => return Err(en.ctx.err(e, format!("mask part '{w}' is invalid (expected 1, 2 or 3)"))),
+                w => {
+                    return Err(en.ctx.err(
+                        e,
+                        format!("mask part '{w}' is invalid (expected 1, 2 or 3)"),
+                    ))
+                }
             }
         }
         return Ok(bits);
     }
     let v = en.ctx.int(e, "mask")?;
     if !(0..=7).contains(&v) {
-        return Err(en.ctx.err(e, format!("mask {v} is invalid (expected 0..7)")));
+        return Err(en
+            .ctx
+            .err(e, format!("mask {v} is invalid (expected 0..7)")));
     }
     Ok(v as u8)
 }
@@ -97,7 +109,7 @@ pub(super) fn draw_cylinder(en: &mut Engine, e: &Element) -> Result<()> {
     let mask = parse_mask(en, e)?;
     let p = points(en, e, 2)?;
     let lays = layers(en, e)?;
-    if !(radius > 0.0) {
+    if radius.is_nan() || radius <= 0.0 {
         return Err(en.ctx.err(e, "radius must be positive"));
     }
     let axis = [p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]];
@@ -136,7 +148,11 @@ pub(super) fn draw_cylinder(en: &mut Engine, e: &Element) -> Result<()> {
             let rr = [w[0] - t * u[0], w[1] - t * u[1], w[2] - t * u[2]];
             let d = (rr[0] * rr[0] + rr[1] * rr[1] + rr[2] * rr[2]).sqrt();
             let inside = d <= r && t >= t0 && t <= t1;
-            let tube = d - r <= TUBE_OUT * dp && r - d <= TUBE_IN * dp && t >= t0 && t <= t1 && mask & 4 == 0;
+            let tube = d - r <= TUBE_OUT * dp
+                && r - d <= TUBE_IN * dp
+                && t >= t0
+                && t <= t1
+                && mask & 4 == 0;
             let disk = d <= r;
             let c1 = disk && (t - t0).abs() <= COVER * dp && mask & 1 == 0;
             let c2 = disk && (t - t1).abs() <= COVER * dp && mask & 2 == 0;
@@ -161,7 +177,7 @@ pub(super) fn draw_sphere(en: &mut Engine, e: &Element) -> Result<()> {
     let radius = en.ctx.num(e, "radius")? * en.mat().scale_factor();
     let c = points(en, e, 1)?[0];
     let lays = layers(en, e)?;
-    if !(radius > 0.0) {
+    if radius.is_nan() || radius <= 0.0 {
         return Err(en.ctx.err(e, "radius must be positive"));
     }
     if !en.begin_shape(e)? {
@@ -175,7 +191,11 @@ pub(super) fn draw_sphere(en: &mut Engine, e: &Element) -> Result<()> {
         (m, _) => m,
     };
     // In 2-D a sphere is a disk and follows the cylinder (circle) tolerances.
-    let (bout, bin) = if en.dom.data2d { (TUBE_OUT, TUBE_IN) } else { (SPHERE_BAND, SPHERE_BAND) };
+    let (bout, bin) = if en.dom.data2d {
+        (TUBE_OUT, TUBE_IN)
+    } else {
+        (SPHERE_BAND, SPHERE_BAND)
+    };
     for v in lays {
         let r = radius + v * dp;
         let reach = r + bout * dp + dp;

@@ -63,7 +63,9 @@ fn elem_size(t: i32) -> usize {
 }
 
 fn f64s(b: &[u8]) -> Vec<f64> {
-    b.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect()
+    b.chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+        .collect()
 }
 
 /// Read the root item and `PART_0000` arrays.
@@ -111,17 +113,30 @@ fn item(r: &mut R, out: &mut Bi4, depth: usize) -> Result<(), String> {
         let name = r.str()?;
         r.u32()?;
         let t = r.u32()? as i32;
-        let (_count, size) = if r.si64 { (r.u64()?, r.u64()?) } else { (r.u32()? as u64, r.u32()? as u64) };
+        let (_count, size) = if r.si64 {
+            (r.u64()?, r.u64()?)
+        } else {
+            (r.u32()? as u64, r.u32()? as u64)
+        };
         let data = r.take(size as usize)?;
         match name.as_str() {
             "Idp" if t == 8 => {
-                out.idp = data.chunks_exact(4).map(|c| u32::from_le_bytes(c.try_into().unwrap())).collect()
+                out.idp = data
+                    .chunks_exact(4)
+                    .map(|c| u32::from_le_bytes(c.try_into().unwrap()))
+                    .collect()
             }
             "Posd" if t == 23 => {
-                out.posd = f64s(data).chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
+                out.posd = f64s(data)
+                    .chunks_exact(3)
+                    .map(|c| [c[0], c[1], c[2]])
+                    .collect()
             }
             "Rhop" if t == 11 => {
-                out.rhop = data.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect()
+                out.rhop = data
+                    .chunks_exact(4)
+                    .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+                    .collect()
             }
             _ => {}
         }
@@ -137,7 +152,11 @@ pub fn read_bi4(bytes: &[u8]) -> Result<Bi4, String> {
     if bytes.len() < 64 || &bytes[..9] != b"#FileJBD " {
         return Err("not a JBinaryData file".into());
     }
-    let mut r = R { b: bytes, p: 64, si64: bytes[61] != 0 };
+    let mut r = R {
+        b: bytes,
+        p: 64,
+        si64: bytes[61] != 0,
+    };
     let mut out = Bi4::default();
     item(&mut r, &mut out, 0)?;
     Ok(out)
@@ -145,9 +164,13 @@ pub fn read_bi4(bytes: &[u8]) -> Result<Bi4, String> {
 
 /// `blocks_mk_count` of expected.json as (mk, count) pairs.
 pub fn expected_blocks(json: &str) -> Vec<(u32, usize)> {
-    let Some(p) = json.find("\"blocks_mk_count\"") else { return Vec::new() };
+    let Some(p) = json.find("\"blocks_mk_count\"") else {
+        return Vec::new();
+    };
     let rest = &json[p..];
-    let Some(a) = rest.find('[') else { return Vec::new() };
+    let Some(a) = rest.find('[') else {
+        return Vec::new();
+    };
     let mut depth = 0;
     let mut end = a;
     for (i, c) in rest[a..].char_indices() {
@@ -168,5 +191,7 @@ pub fn expected_blocks(json: &str) -> Vec<(u32, usize)> {
         .filter(|s| !s.is_empty())
         .filter_map(|s| s.parse().ok())
         .collect();
-    nums.chunks_exact(2).map(|c| (c[0] as u32, c[1] as usize)).collect()
+    nums.chunks_exact(2)
+        .map(|c| (c[0] as u32, c[1] as usize))
+        .collect()
 }
