@@ -5,6 +5,7 @@
 mod boxes;
 pub mod matrix;
 mod round;
+mod tri;
 
 use crate::error::Result;
 use crate::expr::Value;
@@ -105,6 +106,7 @@ pub struct Engine<'a> {
     collected: BTreeSet<u16>,
     lists: HashMap<String, Element>,
     depth: usize,
+    line_pos: Option<[f64; 3]>,
 }
 
 impl<'a> Engine<'a> {
@@ -133,6 +135,7 @@ impl<'a> Engine<'a> {
             collected: BTreeSet::new(),
             lists: HashMap::new(),
             depth: 0,
+            line_pos: None,
         }
     }
 
@@ -406,6 +409,7 @@ impl<'a> Engine<'a> {
             "fillbox" => boxes::fill_box(self, e)?,
             "drawcylinder" => round::draw_cylinder(self, e)?,
             "drawsphere" => round::draw_sphere(self, e)?,
+            _ if tri::command(self, e)? => {}
             n if KNOWN_UNSUPPORTED.contains(&n) => {
                 return Err(self.ctx.err(
                     e,
@@ -435,18 +439,6 @@ pub const KNOWN_UNSUPPORTED: &[&str] = &[
     "drawbeach",
     "drawextrude",
     "drawwave",
-    "drawpoint",
-    "drawpoints",
-    "drawline",
-    "drawlines",
-    "setlinebegin",
-    "drawlineto",
-    "drawtriangle",
-    "drawquadri",
-    "drawtrianglesstrip",
-    "drawtrianglesfan",
-    "drawpolygon",
-    "drawtriangles",
     "drawfigure",
     "drawfilestl",
     "drawfileply",
