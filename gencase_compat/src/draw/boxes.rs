@@ -158,15 +158,12 @@ pub(super) fn draw_box(en: &mut Engine, e: &Element) -> Result<()> {
     let (p0, p1) = box_corners(en, e)?;
     let lays = layers(en, e)?;
     let points = en.begin_shape(e)?;
-    let Some((lo, hi)) = world_box(en, p0, p1) else {
-        return Err(en.ctx.err(
-            e,
-            "drawbox under a rotation is not supported yet by gencase_compat",
-        ));
-    };
     if !points {
         return Ok(());
     }
+    let Some((lo, hi)) = world_box(en, p0, p1) else {
+        return draw_box_rotated(en, e, p0, p1, faces, solid, &lays);
+    };
     let dom = en.dom;
     let sel = if solid { ALL } else { faces };
     for v in lays {
@@ -317,6 +314,94 @@ pub(super) fn fill_box(en: &mut Engine, e: &Element) -> Result<()> {
     }
     for l in filled {
         en.put(l);
+    }
+    Ok(())
+}
+
+/// A box under a rotation: its faces are drawn as triangles (two per face, corners snapped to nodes
+/// like every other shape) and its volume as the nodes inside the transformed box.
+fn draw_box_rotated(
+    en: &mut Engine,
+    e: &Element,
+    p0: [f64; 3],
+    p1: [f64; 3],
+    faces: u8,
+    solid: bool,
+    lays: &[f64],
+) -> Result<()> {
+    let m = en.mat();
+    let inv = m
+        .inverse()
+        .ok_or_else(|| en.ctx.err(e, "the transformation is singular (zero scale)"))?;
+    let dp = en.dom.dp;
+    let mode = en.mode();
+    let sel = if solid { ALL } else { faces };
+    for &v in lays {
+        let off = v * dp;
+        let mut lo = [0.0; 3];
+        let mut hi = [0.0; 3];
+        let masks = [(LEFT, RIGHT), (FRONT, BACK), (BOTTOM, TOP)];
+        for ax in 0..3 {
+            let (a, b) = (p0[ax].min(p1[ax]), p0[ax].max(p1[ax]));
+            lo[ax] = if sel & masks[ax].0 != 0 { a - off } else { a };
+            hi[ax] = if sel & masks[ax].1 != 0 { b + off } else { b };
+        }
+        let corner = |i: usize| -> [f64; 3] {
+            let c = [
+                if i & 1 != 0 { hi[0] } else { lo[0] },
+                if i & 2 != 0 { hi[1] } else { lo[1] },
+                if i & 4 != 0 { hi[2] } else { lo[2] },
+            ];
+            super::tri::snap(en, m.apply(c))
+        };
+        let c: Vec<[f64; 3]> = (0..8).map(corner).collect();
+        // Face quads as corner indices (bit 0 = x, bit 1 = y, bit 2 = z).
+        let quads: [(u8, [usize; 4]); 6] = [
+            (LEFT, [0, 2, 6, 4]),
+            (RIGHT, [1, 3, 7, 5]),
+            (FRONT, [0, 1, 5, 4]),
+            (BACK, [2, 3, 7, 6]),
+            (BOTTOM, [0, 1, 3, 2]),
+            (TOP, [4, 5, 7, 6]),
+        ];
+        let use_faces = match mode {
+            Mode::Full => {
+                if solid {
+                    ALL
+                } else {
+                    faces
+                }
+            }
+            Mode::Face | Mode::Wire => {
+                if solid {
+                    ALL
+                } else {
+                    faces
+                }
+            }
+            Mode::Solid => {
+                if solid {
+                    0
+                } else {
+                    faces
+                }
+            }
+        };
+        let mut tris = Vec::new();
+        for (f, q) in quads {
+            if use_faces & f != 0 {
+                tris.push([c[q[0]], c[q[1]], c[q[2]]]);
+                tris.push([c[q[0]], c[q[2]], c[q[3]]]);
+            }
+        }
+        if solid && matches!(mode, Mode::Full | Mode::Solid) {
+            let eps = 1e-9 * dp;
+            super::tri::mark_near(en, &c, 0.0, |q| {
+                let l = inv.apply(q);
+                (0..3).all(|ax| l[ax] >= lo[ax] - eps && l[ax] <= hi[ax] + eps)
+            });
+        }
+        super::tri::draw_triangles(en, &tris);
     }
     Ok(())
 }

@@ -341,7 +341,8 @@ impl<'a> Engine<'a> {
                 self.ctx.check_attrs(e, &["ang", "x", "y", "z"])?;
                 let ang = self.ctx.num(e, "ang")?;
                 let a = self.ctx.xyz(e, Some(0.0))?;
-                let r = Mat::rotation(ang, a, [0.0; 3])
+                // Right-handed about −(x, y, z), as rotateline (box_rotated fixture).
+                let r = Mat::rotation(-ang, a, [0.0; 3])
                     .ok_or_else(|| self.ctx.err(e, "rotation axis (x,y,z) is zero"))?;
                 self.mat = self.mat.mul(&r);
             }
