@@ -354,27 +354,22 @@ pub fn generate(def_path: &Path, opts: &Options) -> Result<GeneratedCase> {
         }
     }
 
-    // Automatic depth from the fluid (+ floating bodies) extent in z.
+    // Automatic depth: the deepest fluid particle below its water-column surface.
     let mut warnings = Vec::new();
-    let mut zmin = f64::INFINITY;
-    let mut zmax = f64::NEG_INFINITY;
+    let (surf, ztop) = water_surface(&dom, &blocks, &pos, &node_of);
     let mut nfluid = 0usize;
-    for b in &blocks {
-        if b.kind == BlockKind::Fluid || b.kind == BlockKind::Floating {
-            for p in &pos[b.begin..b.begin + b.count] {
-                zmin = zmin.min(p[2]);
-                zmax = zmax.max(p[2]);
-            }
-        }
-        if b.kind == BlockKind::Fluid {
-            nfluid += b.count;
+    let mut deepest = 0.0f64;
+    for b in blocks.iter().filter(|b| b.kind == BlockKind::Fluid) {
+        nfluid += b.count;
+        for p in b.begin..b.begin + b.count {
+            deepest = deepest.max(surf[p] - pos[p][2]);
         }
     }
     let g = constants::gmag(cdef.gravity);
     let depth = if nfluid == 0 || g == 0.0 {
         0.0
     } else {
-        zmax - zmin
+        deepest
     };
     if cdef.hswl.is_none() {
         if nfluid == 0 {
@@ -396,7 +391,7 @@ pub fn generate(def_path: &Path, opts: &Options) -> Result<GeneratedCase> {
         warnings.push("No boundary particles were created in the defined domain.".to_string());
     }
 
-    let rhop = initial_density(&consts, &dom, &blocks, &pos, &node_of);
+    let rhop = initial_density(&consts, &blocks, &pos, &surf, ztop);
     let vel = vec![[0f32; 3]; np];
     let floatings = match floatings_el {
         Some(f) => floating::compute(&ctx, f, &blocks, &pos, &consts, mbf, dim)?,
@@ -425,41 +420,32 @@ pub fn generate(def_path: &Path, opts: &Options) -> Result<GeneratedCase> {
     Ok(out)
 }
 
-/// `rhopgradient` (Errata §4.5): boundaries ρ0; fluid 1 → ρ0, 2 → depth below the surface of its
-/// water column (see below), 3 → below the highest fluid/floating particle; float32 of the double
-/// formula.
-fn initial_density(
-    c: &Constants,
+/// Water-column surface above every particle (used for `rhopgradient` 2 and the automatic depth).
+///
+/// Per (x, y) column, walking down: the surface is the first wet node (fluid or floating) below a
+/// void; a floating body passes its surface on to the water below it (floating fixture), a fixed or
+/// moving boundary node acts as a ceiling at its own height (fillbox_2d: water under a disk;
+/// circle_2d: depth 0.38 from the ring above), and a void gap starts a new surface (mkvoid: water
+/// under a cavity). Returns the surface z per particle and the highest wet z.
+fn water_surface(
     dom: &Domain,
     blocks: &[Block],
     pos: &[[f64; 3]],
     node_of: &[[usize; 3]],
-) -> Vec<f32> {
-    let mut rhop = vec![c.rhop0 as f32; pos.len()];
-    if c.rhopgradient == 1 || c.b == 0.0 {
-        return rhop;
-    }
-    // Water column per (x, y): walking down, the surface is the first wet node (fluid or floating)
-    // below a void; a floating body passes its surface on to the water below it, a fixed or moving
-    // boundary node acts as a ceiling at its own height (fillbox_2d: water under a disk), and a
-    // void gap starts a new surface (mkvoid: water under a cavity).
+) -> (Vec<f64>, f64) {
     let mut kind = vec![0u8; dom.len()];
     let mut ztop = f64::NEG_INFINITY;
     for b in blocks {
-        let w = if b.kind == BlockKind::Fluid || b.kind == BlockKind::Floating {
-            1
-        } else {
-            2
-        };
+        let wet = b.kind == BlockKind::Fluid || b.kind == BlockKind::Floating;
         for p in b.begin..b.begin + b.count {
             let [i, j, k] = node_of[p];
-            kind[dom.lin(i, j, k)] = w;
-            if w == 1 {
+            kind[dom.lin(i, j, k)] = if wet { 1 } else { 2 };
+            if wet {
                 ztop = ztop.max(pos[p][2]);
             }
         }
     }
-    let mut seg_top = vec![0usize; dom.len()];
+    let mut top = vec![0u32; dom.len()];
     for i in 0..dom.n[0] {
         for j in 0..dom.n[1] {
             let mut state: Option<usize> = None;
@@ -470,19 +456,34 @@ fn initial_density(
                     1 => Some(state.unwrap_or(k)),
                     _ => Some(k),
                 };
-                seg_top[l] = state.unwrap_or(k);
+                top[l] = state.unwrap_or(k) as u32;
             }
         }
+    }
+    let surf = node_of
+        .iter()
+        .map(|&[i, j, k]| dom.coord(2, top[dom.lin(i, j, k)] as i64))
+        .collect();
+    (surf, ztop)
+}
+
+/// `rhopgradient` (Errata §4.5): boundaries ρ0; fluid 1 → ρ0, 2 → depth below the surface of its
+/// water column, 3 → below the highest fluid/floating particle; float32 of the double formula.
+fn initial_density(
+    c: &Constants,
+    blocks: &[Block],
+    pos: &[[f64; 3]],
+    surf: &[f64],
+    ztop: f64,
+) -> Vec<f32> {
+    let mut rhop = vec![c.rhop0 as f32; pos.len()];
+    if c.rhopgradient == 1 || c.b == 0.0 {
+        return rhop;
     }
     let g = c.gravity[2].abs();
     for b in blocks.iter().filter(|b| b.kind == BlockKind::Fluid) {
         for p in b.begin..b.begin + b.count {
-            let [i, j, k] = node_of[p];
-            let t = if c.rhopgradient == 2 {
-                dom.coord(2, seg_top[dom.lin(i, j, k)] as i64)
-            } else {
-                ztop
-            };
+            let t = if c.rhopgradient == 2 { surf[p] } else { ztop };
             let d = t - pos[p][2];
             let v = c.rhop0 * (1.0 + c.rhop0 * g * d / c.b).powf(1.0 / c.gamma);
             rhop[p] = v as f32;

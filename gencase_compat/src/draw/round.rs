@@ -19,6 +19,9 @@ const TUBE_IN: f64 = 0.59;
 const SPHERE_BAND: f64 = 0.58;
 /// Half thickness of a cylinder cover, in dp.
 const COVER: f64 = 0.5;
+/// Band of a cylinder whose axis is not along a lattice axis, both directions and covers, in dp
+/// (`cylinder_x` tilted axis: radial deviations −0.6…+0.6 and covers ±0.6).
+const TILTED: f64 = 0.6;
 
 fn points(en: &Engine, e: &Element, n: usize) -> Result<Vec<[f64; 3]>> {
     let pts: Vec<&Element> = e.active_elements().filter(|c| c.name == "point").collect();
@@ -118,6 +121,8 @@ pub(super) fn draw_cylinder(en: &mut Engine, e: &Element) -> Result<()> {
         return Err(en.ctx.err(e, "the two cylinder points coincide"));
     }
     let u = [axis[0] / len, axis[1] / len, axis[2] / len];
+    // In 2-D (a disk in the x-z plane) the same ±0.6 band holds (circle_2d, fillbox_2d).
+    let aligned = u.iter().filter(|c| **c == 0.0).count() == 2 && !en.dom.data2d;
     if !en.begin_shape(e)? {
         return Ok(());
     }
@@ -132,7 +137,12 @@ pub(super) fn draw_cylinder(en: &mut Engine, e: &Element) -> Result<()> {
         // Layers change the radius only; the covers stay where they are.
         let r = radius + v * dp;
         let (t0, t1) = (0.0, len);
-        let reach = r + TUBE_OUT * dp + dp;
+        let (tout, tin, cov) = if aligned {
+            (TUBE_OUT, TUBE_IN, COVER)
+        } else {
+            (TILTED, TILTED, TILTED)
+        };
+        let reach = r + tout * dp + dp;
         let mut lo = [0.0; 3];
         let mut hi = [0.0; 3];
         for ax in 0..3 {
@@ -148,14 +158,11 @@ pub(super) fn draw_cylinder(en: &mut Engine, e: &Element) -> Result<()> {
             let rr = [w[0] - t * u[0], w[1] - t * u[1], w[2] - t * u[2]];
             let d = (rr[0] * rr[0] + rr[1] * rr[1] + rr[2] * rr[2]).sqrt();
             let inside = d <= r && t >= t0 && t <= t1;
-            let tube = d - r <= TUBE_OUT * dp
-                && r - d <= TUBE_IN * dp
-                && t >= t0
-                && t <= t1
-                && mask & 4 == 0;
+            let tube =
+                d - r <= tout * dp && r - d <= tin * dp && t >= t0 && t <= t1 && mask & 4 == 0;
             let disk = d <= r;
-            let c1 = disk && (t - t0).abs() <= COVER * dp && mask & 1 == 0;
-            let c2 = disk && (t - t1).abs() <= COVER * dp && mask & 2 == 0;
+            let c1 = disk && (t - t0).abs() <= cov * dp && mask & 1 == 0;
+            let c2 = disk && (t - t1).abs() <= cov * dp && mask & 2 == 0;
             let surf = tube || c1 || c2;
             if mask != 0 {
                 return surf;
@@ -192,7 +199,7 @@ pub(super) fn draw_sphere(en: &mut Engine, e: &Element) -> Result<()> {
     };
     // In 2-D a sphere is a disk and follows the cylinder (circle) tolerances.
     let (bout, bin) = if en.dom.data2d {
-        (TUBE_OUT, TUBE_IN)
+        (TILTED, TILTED)
     } else {
         (SPHERE_BAND, SPHERE_BAND)
     };
