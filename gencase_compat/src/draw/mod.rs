@@ -4,6 +4,7 @@
 
 mod boxes;
 pub mod matrix;
+mod poly;
 mod round;
 mod tri;
 
@@ -410,6 +411,8 @@ impl<'a> Engine<'a> {
             "fillbox" => boxes::fill_box(self, e)?,
             "drawcylinder" => round::draw_cylinder(self, e)?,
             "drawsphere" => round::draw_sphere(self, e)?,
+            "drawprism" => poly::draw_prism(self, e)?,
+            "drawpyramid" => poly::draw_pyramid(self, e)?,
             _ if tri::command(self, e)? => {}
             n if KNOWN_UNSUPPORTED.contains(&n) => {
                 return Err(self.ctx.err(
@@ -435,8 +438,6 @@ impl<'a> Engine<'a> {
 /// Commands of the GenCase language this crate recognises but does not implement yet.
 pub const KNOWN_UNSUPPORTED: &[&str] = &[
     "drawellipsoid",
-    "drawprism",
-    "drawpyramid",
     "drawbeach",
     "drawextrude",
     "drawwave",
