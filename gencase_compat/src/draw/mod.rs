@@ -6,6 +6,7 @@ mod boxes;
 pub mod matrix;
 mod poly;
 mod round;
+pub mod stl;
 mod tri;
 
 use crate::error::Result;
@@ -412,6 +413,7 @@ impl<'a> Engine<'a> {
             "drawcylinder" => round::draw_cylinder(self, e)?,
             "drawsphere" => round::draw_sphere(self, e)?,
             "drawprism" => poly::draw_prism(self, e)?,
+            "drawfilestl" => stl::draw_stl(self, e)?,
             "drawpyramid" => poly::draw_pyramid(self, e)?,
             _ if tri::command(self, e)? => {}
             n if KNOWN_UNSUPPORTED.contains(&n) => {
@@ -442,7 +444,6 @@ pub const KNOWN_UNSUPPORTED: &[&str] = &[
     "drawextrude",
     "drawwave",
     "drawfigure",
-    "drawfilestl",
     "drawfileply",
     "drawfilevtk",
     "drawfilevtm",
