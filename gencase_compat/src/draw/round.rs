@@ -19,6 +19,10 @@ const TUBE_IN: f64 = 0.59;
 const SPHERE_BAND: f64 = 0.58;
 /// Half thickness of a cylinder cover, in dp.
 const COVER: f64 = 0.5;
+/// Ellipsoid surface band outward / inward, in dp. Not calibrated exactly: the ellipsoid fixture's
+/// full-mode counts fit with 0.35 outward, its face counts fit no symmetric rule (known gap).
+const BOUT: f64 = 0.35;
+const BIN: f64 = 0.45;
 /// Band of a cylinder whose axis is not along a lattice axis, both directions and covers, in dp
 /// (`cylinder_x` tilted axis: radial deviations −0.6…+0.6 and covers ±0.6).
 const TILTED: f64 = 0.6;
@@ -220,5 +224,59 @@ pub(super) fn draw_sphere(en: &mut Engine, e: &Element) -> Result<()> {
             }
         });
     }
+    Ok(())
+}
+
+/// `<drawellipsoid radius>` with two `<point>`: the points act as foci and `radius` as the sum of
+/// the distances to them (fits the extents of the ellipsoid fixture). The surface band uses the
+/// first-order distance f/|∇f| of f = |q − f1| + |q − f2| − radius.
+pub(super) fn draw_ellipsoid(en: &mut Engine, e: &Element) -> Result<()> {
+    en.ctx.check_attrs(e, &["radius", "objname"])?;
+    en.ctx.check_children(e, &["point", "layers"])?;
+    let radius = en.ctx.num(e, "radius")? * en.mat().scale_factor();
+    let p = points(en, e, 2)?;
+    if radius.is_nan() || radius <= 0.0 {
+        return Err(en.ctx.err(e, "radius must be positive"));
+    }
+    if !en.begin_shape(e)? {
+        return Ok(());
+    }
+    let dp = en.dom.dp;
+    let (bout, bin) = (BOUT * dp, BIN * dp);
+    let mode = en.mode();
+    let (f1, f2) = (p[0], p[1]);
+    let reach = radius / 2.0 + bout + dp;
+    let mut lo = [0.0; 3];
+    let mut hi = [0.0; 3];
+    for ax in 0..3 {
+        let c = 0.5 * (f1[ax] + f2[ax]);
+        lo[ax] = c - reach;
+        hi[ax] = c + reach;
+    }
+    for_nodes(en, lo, hi, |q| {
+        let a = [q[0] - f1[0], q[1] - f1[1], q[2] - f1[2]];
+        let b = [q[0] - f2[0], q[1] - f2[1], q[2] - f2[2]];
+        let la = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        let lb = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
+        let f = la + lb - radius;
+        let mut g = [0.0; 3];
+        for i in 0..3 {
+            if la > 0.0 {
+                g[i] += a[i] / la;
+            }
+            if lb > 0.0 {
+                g[i] += b[i] / lb;
+            }
+        }
+        let gl = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt().max(1e-12);
+        let inside = f <= 0.0;
+        let sd = f / gl;
+        let surf = sd <= bout && -sd <= bin;
+        match mode {
+            Mode::Full => inside || surf,
+            Mode::Face | Mode::Wire => surf,
+            Mode::Solid => inside,
+        }
+    });
     Ok(())
 }
