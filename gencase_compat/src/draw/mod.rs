@@ -413,6 +413,7 @@ impl<'a> Engine<'a> {
             "drawcylinder" => round::draw_cylinder(self, e)?,
             "drawsphere" => round::draw_sphere(self, e)?,
             "drawprism" => poly::draw_prism(self, e)?,
+            "drawbeach" => poly::draw_beach(self, e)?,
             "drawellipsoid" => round::draw_ellipsoid(self, e)?,
             "drawfilestl" => stl::draw_stl(self, e)?,
             "drawpyramid" => poly::draw_pyramid(self, e)?,
@@ -440,7 +441,6 @@ impl<'a> Engine<'a> {
 
 /// Commands of the GenCase language this crate recognises but does not implement yet.
 pub const KNOWN_UNSUPPORTED: &[&str] = &[
-    "drawbeach",
     "drawextrude",
     "drawwave",
     "drawfigure",

@@ -155,3 +155,67 @@ pub(super) fn draw_pyramid(en: &mut Engine, e: &Element) -> Result<()> {
     draw(en, &v, &faces, &shown, mask.is_some());
     Ok(())
 }
+
+/// Even-odd point-in-polygon in the x-z plane.
+fn in_polygon_xz(x: f64, z: f64, poly: &[V3]) -> bool {
+    let mut c = false;
+    let n = poly.len();
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        if (a[2] > z) != (b[2] > z) {
+            let xi = a[0] + (z - a[2]) / (b[2] - a[2]) * (b[0] - a[0]);
+            if x <= xi {
+                c = !c;
+            }
+        }
+    }
+    c
+}
+
+/// `<drawbeach mask>`: the closed x-z profile of its points extruded along y from y = 0 to the
+/// points' y (fits the beach fixture; the extrusion range is inferred). Parts: 1 = cap at y = 0,
+/// 2 = cap at the points' y, 3 = the extruded sides; any non-zero mask draws the surface only.
+pub(super) fn draw_beach(en: &mut Engine, e: &Element) -> Result<()> {
+    en.ctx.check_attrs(e, &["mask", "objname"])?;
+    en.ctx.check_children(e, &["point"])?;
+    let p = point_children(en, e)?;
+    if p.len() < 3 {
+        return Err(en.ctx.err(e, format!("expected at least 3 <point> child elements, found {}", p.len())));
+    }
+    let mask = mask_bits(en, e)?;
+    if !en.begin_shape(e)? {
+        return Ok(());
+    }
+    let y1 = p[0][1];
+    let y0 = if en.dom.data2d { y1 } else { super::tri::snap(en, [0.0, 0.0, 0.0])[1] };
+    let (ya, yb) = (y0.min(y1), y0.max(y1));
+    let at = |q: V3, y: f64| [q[0], y, q[2]];
+    let show = |bit: u32| mask.is_none_or(|m| m & bit == 0);
+    let n = p.len();
+    let mut tris = Vec::new();
+    if show(4) {
+        for i in 0..n {
+            let (a, b) = (p[i], p[(i + 1) % n]);
+            tris.push([at(a, y0), at(b, y0), at(b, y1)]);
+            tris.push([at(a, y0), at(b, y1), at(a, y1)]);
+        }
+    }
+    for (bit, y) in [(1u32, y0), (2u32, y1)] {
+        if show(bit) {
+            for w in p.windows(2).skip(1) {
+                tris.push([at(p[0], y), at(w[0], y), at(w[1], y)]);
+            }
+        }
+    }
+    let mode = en.mode();
+    if mask.is_none() && matches!(mode, Mode::Full | Mode::Solid) {
+        let eps = 1e-9 * en.dom.dp;
+        let mut ext: Vec<V3> = p.iter().map(|q| at(*q, ya)).collect();
+        ext.extend(p.iter().map(|q| at(*q, yb)));
+        mark_near(en, &ext, 0.0, |q| q[1] >= ya - eps && q[1] <= yb + eps && in_polygon_xz(q[0], q[2], &p));
+    }
+    if mask.is_some() || mode != Mode::Solid {
+        draw_triangles(en, &tris);
+    }
+    Ok(())
+}
