@@ -358,13 +358,16 @@ pub fn generate(def_path: &Path, opts: &Options) -> Result<GeneratedCase> {
     let mut warnings = Vec::new();
     let (surf, ztop) = water_surface(&dom, &blocks, &pos, &node_of);
     let mut nfluid = 0usize;
-    let mut deepest = 0.0f64;
+    // Counted in lattice steps, then × dp (box_rotated: B bit-exact only this way).
+    let mut deepest_steps = 0i64;
     for b in blocks.iter().filter(|b| b.kind == BlockKind::Fluid) {
         nfluid += b.count;
         for p in b.begin..b.begin + b.count {
-            deepest = deepest.max(surf[p] - pos[p][2]);
+            let steps = ((surf[p] - pos[p][2]) / dom.dp).round() as i64;
+            deepest_steps = deepest_steps.max(steps);
         }
     }
+    let deepest = deepest_steps as f64 * dom.dp;
     let g = constants::gmag(cdef.gravity);
     let depth = if nfluid == 0 || g == 0.0 {
         0.0
