@@ -29,7 +29,7 @@ pub struct Domain {
 }
 
 /// Largest domain GenCase-style generation accepts (nodes), to fail cleanly instead of exhausting memory.
-pub const MAX_NODES: usize = 2_000_000_000;
+pub const MAX_NODES: usize = 200_000_000;
 
 impl Domain {
     /// Read `<definition>`; `dp_override` replaces its `dp` (`-dp:`).

@@ -374,6 +374,13 @@ pub fn generate(def_path: &Path, opts: &Options) -> Result<GeneratedCase> {
     } else {
         deepest
     };
+    // GenCase's order: missing particle kinds, then the depth, then B.
+    if nfluid == 0 {
+        warnings.push("No fluid particles were created in the defined domain.".to_string());
+    }
+    if nfluid == np {
+        warnings.push("No boundary particles were created in the defined domain.".to_string());
+    }
     if cdef.hswl.is_none() {
         if nfluid == 0 {
             warnings.push(
@@ -386,12 +393,6 @@ pub fn generate(def_path: &Path, opts: &Options) -> Result<GeneratedCase> {
     let consts = constants::derive(&cdef, dom.dp, dim, depth);
     if consts.b == 0.0 {
         warnings.push("Constant B is zero.".to_string());
-    }
-    if nfluid == 0 {
-        warnings.push("No fluid particles were created in the defined domain.".to_string());
-    }
-    if nfluid == np {
-        warnings.push("No boundary particles were created in the defined domain.".to_string());
     }
 
     let rhop = initial_density(&consts, &blocks, &pos, &surf, ztop);

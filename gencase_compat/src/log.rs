@@ -65,7 +65,7 @@ pub fn log_text(gc: &GeneratedCase) -> String {
             s.push_str(&format!("Points -> {k} particles:\n"));
         }
         s.push_str(&format!(
-            "  block[{:3}] (mk:{:3}): {:6}  --> {:6}\n",
+            "  block[{:3}] (mk:{:3}): {:6}  --> {:7}\n",
             i, b.mk, b.count, b.count
         ));
     }

@@ -125,6 +125,12 @@ fn check_case(dir: &Path) -> Result<Outcome, String> {
         if exp != ours {
             fail(format!("blocks {ours:?} != expected {exp:?}"), &mut notes);
         }
+        let mut w = gc.warnings.clone();
+        w.sort();
+        let ew = common::expected_warnings(&j);
+        if w != ew {
+            fail(format!("warnings {w:?} != expected {ew:?}"), &mut notes);
+        }
     }
     // The real .bi4.
     let bytes = std::fs::read(dir.join(format!("{name}.bi4"))).map_err(|e| e.to_string())?;

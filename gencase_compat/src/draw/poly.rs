@@ -180,14 +180,24 @@ pub(super) fn draw_beach(en: &mut Engine, e: &Element) -> Result<()> {
     en.ctx.check_children(e, &["point"])?;
     let p = point_children(en, e)?;
     if p.len() < 3 {
-        return Err(en.ctx.err(e, format!("expected at least 3 <point> child elements, found {}", p.len())));
+        return Err(en.ctx.err(
+            e,
+            format!(
+                "expected at least 3 <point> child elements, found {}",
+                p.len()
+            ),
+        ));
     }
     let mask = mask_bits(en, e)?;
     if !en.begin_shape(e)? {
         return Ok(());
     }
     let y1 = p[0][1];
-    let y0 = if en.dom.data2d { y1 } else { super::tri::snap(en, [0.0, 0.0, 0.0])[1] };
+    let y0 = if en.dom.data2d {
+        y1
+    } else {
+        super::tri::snap(en, [0.0, 0.0, 0.0])[1]
+    };
     let (ya, yb) = (y0.min(y1), y0.max(y1));
     let at = |q: V3, y: f64| [q[0], y, q[2]];
     let show = |bit: u32| mask.is_none_or(|m| m & bit == 0);
@@ -212,7 +222,9 @@ pub(super) fn draw_beach(en: &mut Engine, e: &Element) -> Result<()> {
         let eps = 1e-9 * en.dom.dp;
         let mut ext: Vec<V3> = p.iter().map(|q| at(*q, ya)).collect();
         ext.extend(p.iter().map(|q| at(*q, yb)));
-        mark_near(en, &ext, 0.0, |q| q[1] >= ya - eps && q[1] <= yb + eps && in_polygon_xz(q[0], q[2], &p));
+        mark_near(en, &ext, 0.0, |q| {
+            q[1] >= ya - eps && q[1] <= yb + eps && in_polygon_xz(q[0], q[2], &p)
+        });
     }
     if mask.is_some() || mode != Mode::Solid {
         draw_triangles(en, &tris);

@@ -195,3 +195,22 @@ pub fn expected_blocks(json: &str) -> Vec<(u32, usize)> {
         .map(|c| (c[0] as u32, c[1] as usize))
         .collect()
 }
+
+/// `warnings` of expected.json (strings, sorted).
+pub fn expected_warnings(json: &str) -> Vec<String> {
+    let Some(p) = json.find("\"warnings\"") else {
+        return Vec::new();
+    };
+    let rest = &json[p + 10..];
+    let (Some(a), Some(b)) = (rest.find('['), rest.find(']')) else {
+        return Vec::new();
+    };
+    let mut v: Vec<String> = rest[a + 1..b]
+        .split('"')
+        .enumerate()
+        .filter(|(i, _)| i % 2 == 1)
+        .map(|(_, s)| s.to_string())
+        .collect();
+    v.sort();
+    v
+}
