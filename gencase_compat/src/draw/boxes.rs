@@ -147,6 +147,56 @@ fn raster(en: &mut Engine, a: [i64; 3], b: [i64; 3], faces: u8, solid: bool) {
             }
         }
     }
+    if solid && matches!(mode, Mode::Wire | Mode::Solid) {
+        diagonal(en, a, b, mode);
+    }
+}
+
+/// GenCase splits a solid box along the diagonal (xmin, ymax) → (xmax, ymin) of its bottom face
+/// (drawmode_box fixture): `wire` also draws that diagonal on the bottom and top faces, and `solid`
+/// also draws the vertical diagonal plane at the interior z levels (both with the line/triangle
+/// tolerance).
+fn diagonal(en: &mut Engine, a: [i64; 3], b: [i64; 3], mode: Mode) {
+    let dom = en.dom;
+    let c = |ax: usize, k: i64| dom.coord(ax, k);
+    let (xa, xb, ya, yb) = (c(0, a[0]), c(0, b[0]), c(1, a[1]), c(1, b[1]));
+    let (za, zb) = (c(2, a[2]), c(2, b[2]));
+    let y = |v: f64| if dom.data2d { dom.pointmin[1] } else { v };
+    if mode == Mode::Wire {
+        let segs = [
+            ([xa, y(yb), za], [xb, y(ya), za]),
+            ([xa, y(yb), zb], [xb, y(ya), zb]),
+        ];
+        super::tri::draw_segments(en, &segs);
+        return;
+    }
+    let t = super::tri::TOL * dom.dp;
+    let (p0, p1) = ([xa, y(yb), za], [xb, y(ya), za]);
+    let d = [p1[0] - p0[0], p1[1] - p0[1]];
+    let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    if l == 0.0 {
+        return;
+    }
+    let n = [d[1] / l, -d[0] / l];
+    let mut rng = [(0usize, 0usize); 3];
+    for ax in 0..3 {
+        let (lo, hi) = if ax == 2 { (a[2] + 1, b[2] - 1) } else { (a[ax], b[ax]) };
+        match dom.clamp(ax, lo as f64, hi as f64) {
+            Some(x) => rng[ax] = x,
+            None => return,
+        }
+    }
+    for i in rng[0].0..=rng[0].1 {
+        for j in rng[1].0..=rng[1].1 {
+            for k in rng[2].0..=rng[2].1 {
+                let q = dom.pos([i, j, k]);
+                if (n[0] * (q[0] - p0[0]) + n[1] * (q[1] - p0[1])).abs() <= t {
+                    let l = dom.lin(i, j, k);
+                    en.put(l);
+                }
+            }
+        }
+    }
 }
 
 /// `<drawbox>`.
