@@ -438,6 +438,12 @@ fn draw_box_rotated(
             }
         };
         let mut tris = Vec::new();
+        if solid && mode != Mode::Face {
+            // The internal split plane (see `diagonal`): visible only where its tolerance band
+            // pokes out near the split corners (box_rotated, matrix fixtures).
+            tris.push([c[2], c[1], c[5]]);
+            tris.push([c[2], c[5], c[6]]);
+        }
         for (f, q) in quads {
             if use_faces & f != 0 {
                 tris.push([c[q[0]], c[q[1]], c[q[2]]]);
