@@ -180,7 +180,11 @@ fn diagonal(en: &mut Engine, a: [i64; 3], b: [i64; 3], mode: Mode) {
     let n = [d[1] / l, -d[0] / l];
     let mut rng = [(0usize, 0usize); 3];
     for ax in 0..3 {
-        let (lo, hi) = if ax == 2 { (a[2] + 1, b[2] - 1) } else { (a[ax], b[ax]) };
+        let (lo, hi) = if ax == 2 {
+            (a[2] + 1, b[2] - 1)
+        } else {
+            (a[ax], b[ax])
+        };
         match dom.clamp(ax, lo as f64, hi as f64) {
             Some(x) => rng[ax] = x,
             None => return,
