@@ -489,5 +489,10 @@ pub fn write(doc: &Document, ctx: &Ctx, gc: &GeneratedCase, opts: &Options) -> R
         Some(e) => *e = exec,
         None => d.root.push(exec),
     }
-    Ok(xml::write_document(&d))
+    let text = xml::write_document(&d);
+    Ok(if opts.crlf {
+        text.replace('\n', "\r\n")
+    } else {
+        text
+    })
 }

@@ -1,9 +1,23 @@
 //! GenCase v5.4 compatible case generation: `Name_Def.xml` → particles, constants and Case.xml.
 //!
-//! [`generate`] reads a DualSPHysics case definition and returns exactly what GenCase v5.4.354
-//! produces for it: the particles of every mk block in GenCase's order (fixed → moving → floating →
-//! fluid, ascending mk, inside a block x slowest / z fastest), initial density, the derived constants
-//! and the `Case.xml` text. Writing `Case.bi4` is left to the caller (the `isph` crate).
+//! [`generate`] reads a DualSPHysics case definition and returns what GenCase v5.4.354 produces
+//! for it: the particles of every mk block in GenCase's order (fixed → moving → floating → fluid,
+//! ascending mk, inside a block x slowest / z fastest), initial density and velocity, the derived
+//! constants, floating-body data, the `Case.xml` text ([`GeneratedCase::case_xml`]) and the log
+//! ([`GeneratedCase::log_text`]). Writing `Case.bi4` is left to the caller (the `isph` crate).
+//!
+//! Drawing commands implemented: `setdrawmode`, `setmkfluid`/`setmkbound`/`setmkvoid`,
+//! `setshapemode`, `setactive`, `setnormalinvert`, `setboxlimitmode`, `resetdraw`, `runlist`,
+//! `move`/`scale`/`rotate`/`rotateline`/`matrixreset`/`matrixsave`/`matrixload`, `shapeout`,
+//! variables (`newvar`, `newvarcte`, `setvar` + `str` forms), `drawbox` (boxfill, layers,
+//! rotated), `fillbox`, `drawcylinder` (mask, layers), `drawsphere`, `drawellipsoid`, `drawprism`,
+//! `drawpyramid`, `drawbeach`, `drawpoint(s)`, `drawline(s)`, `setlinebegin`/`drawlineto`,
+//! `drawtriangle`, `drawquadri`, `drawtrianglesstrip`/`fan`, `drawpolygon`, `drawtriangles`,
+//! `drawfilestl`. Every other GenCase command is rejected with an error naming file, row and
+//! element ([`draw::KNOWN_UNSUPPORTED`]).
+//!
+//! Rasterisation rules were calibrated on the real GenCase output in
+//! `shared/fixtures/gencase` (see the doc comments of each `draw` module for the evidence).
 
 pub mod case_xml_out;
 pub mod constants;
@@ -34,6 +48,8 @@ pub struct Options {
     pub case_name: Option<String>,
     /// `date` attribute written on `<case>` ("DD-MM-YYYY HH:MM:SS"); default: now (UTC).
     pub date: Option<String>,
+    /// Write `Case.xml` with CRLF line endings, as the Windows GenCase does (default LF).
+    pub crlf: bool,
 }
 
 /// Particle type of a block.
@@ -101,7 +117,7 @@ pub struct GeneratedCase {
     pub vtkfiles: Vec<VtkFile>,
     /// Non-fatal warnings in GenCase's wording.
     pub warnings: Vec<String>,
-    /// Periodic axes requested by the parameters (x, y, z) and their increments.
+    /// The `Case.xml` text (LF line endings unless [`Options::crlf`]).
     pub case_xml: String,
 }
 
@@ -210,6 +226,27 @@ pub fn generate(def_path: &Path, opts: &Options) -> Result<GeneratedCase> {
     let cdef = constants::read(&ctx, ctx.child(cd, "constantsdef")?)?;
     set_predefined(&mut ctx, &name, &cdef);
     let mkcfg = mkconfig(&ctx, cd)?;
+    ctx.check_children(
+        cd,
+        &[
+            "constantsdef",
+            "mkconfig",
+            "geometry",
+            "initials",
+            "floatings",
+            "properties",
+            "motion",
+            "normals",
+            "patterns",
+        ],
+    )?;
+    for sec in ["properties", "normals", "patterns"] {
+        if let Some(e) = cd.child(sec) {
+            if ctx.active(e)? && e.active_elements().next().is_some() {
+                return Err(ctx.err(e, format!("<{sec}> is not supported yet by gencase_compat")));
+            }
+        }
+    }
     let geo = ctx.child(cd, "geometry")?;
     if let Some(pre) = geo.child("predefinition") {
         for c in pre.active_elements() {
@@ -396,7 +433,10 @@ pub fn generate(def_path: &Path, opts: &Options) -> Result<GeneratedCase> {
     }
 
     let rhop = initial_density(&consts, &blocks, &pos, &surf, ztop);
-    let vel = vec![[0f32; 3]; np];
+    let vel = match cd.child("initials") {
+        Some(i) => initials_velocity(&ctx, i, &blocks, np)?,
+        None => vec![[0f32; 3]; np],
+    };
     let floatings = match floatings_el {
         Some(f) => floating::compute(&ctx, f, &blocks, &pos, &consts, mbf, dim)?,
         None => Vec::new(),
@@ -494,6 +534,49 @@ fn initial_density(
         }
     }
     rhop
+}
+
+/// `<initials>`: constant `<velocity mkfluid x y z>` per fluid mk; other initial conditions are
+/// rejected rather than ignored.
+fn initials_velocity(
+    ctx: &Ctx,
+    ini: &xml::Element,
+    blocks: &[Block],
+    np: usize,
+) -> Result<Vec<[f32; 3]>> {
+    let mut vel = vec![[0f32; 3]; np];
+    for e in ini.active_elements() {
+        if !ctx.active(e)? {
+            continue;
+        }
+        if e.name != "velocity" {
+            return Err(ctx.err(
+                e,
+                format!(
+                    "initial condition <{}> is not supported yet by gencase_compat",
+                    e.name
+                ),
+            ));
+        }
+        ctx.check_attrs(e, &["mkfluid", "x", "y", "z", "active"])?;
+        if e.active_elements().next().is_some() {
+            return Err(ctx.err(
+                e,
+                "<velocity> with child elements (profiles, onlypos) is not supported yet",
+            ));
+        }
+        let mk = ctx.int(e, "mkfluid")?;
+        let v = ctx.xyz(e, Some(0.0))?;
+        for b in blocks
+            .iter()
+            .filter(|b| b.kind == BlockKind::Fluid && b.mktype as i64 == mk)
+        {
+            for p in &mut vel[b.begin..b.begin + b.count] {
+                *p = [v[0] as f32, v[1] as f32, v[2] as f32];
+            }
+        }
+    }
+    Ok(vel)
 }
 
 /// Fixture folder helper for tests and tools: `$ISPH_SHARED` or `<crate>/../../shared`.
