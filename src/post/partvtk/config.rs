@@ -1,5 +1,8 @@
-//! PartVTK's command line (formats.md §4.4) turned into a run configuration. Options are read in
-//! order: every output option captures the filters and `-vars` lists given before it.
+//! PartVTK's command line (formats.md §4.4) turned into a run configuration.
+//!
+//! The help text suggests that each output option applies the filters given before it, but the
+//! real tool applies filters and `-vars` written *after* `-savevtk` too (fixture rows 2–8), so
+//! here the filters and variable lists of the whole command line apply to every output.
 
 use crate::cli::args::{self, Token};
 use crate::post::error::{PostError, PostResult};
@@ -108,7 +111,7 @@ pub fn parse(argv: &[String]) -> PostResult<Config> {
             Token::Positional(p) => return Err(bad_option(&p)),
         };
         let val = || o.value.clone().unwrap_or_default();
-        let out = |kind| Group { kind, base: val(), filters: filters.clone(), vars: vars.clone() };
+        let out = |kind| Group { kind, base: val(), filters: Filters::default(), vars: Vec::new() };
         let ferr = |m: String| PostError::new(m);
         match o.key.as_str() {
             "dirdata" => cfg.dirdata = Some(val()),
@@ -144,6 +147,10 @@ pub fn parse(argv: &[String]) -> PostResult<Config> {
             _ => return Err(bad_option(&o.text)),
         }
     }
+    for g in &mut cfg.groups {
+        g.filters = filters.clone();
+        g.vars = vars.clone();
+    }
     Ok(cfg)
 }
 
@@ -156,7 +163,7 @@ mod tests {
     }
 
     #[test]
-    fn groups_capture_earlier_filters() {
+    fn filters_apply_to_every_output() {
         let c = parse(&s(&[
             "-dirdata",
             "d",
@@ -171,7 +178,7 @@ mod tests {
         .unwrap();
         assert_eq!(c.first, Some(5));
         assert_eq!(c.groups.len(), 2);
-        assert!(c.groups[0].vars.is_empty());
+        assert_eq!(c.groups[0].vars, vec!["+mk"]);
         assert_eq!(c.groups[1].vars, vec!["+mk"]);
         assert_eq!(c.groups[1].filters.types, 0b1000);
     }

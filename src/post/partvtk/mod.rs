@@ -204,8 +204,9 @@ fn write_group(
                 sums[0] += f64::from(x.kin);
                 sums[1] += f64::from(x.pot);
                 sums[2] += f64::from(x.int);
-                sums[3] += f64::from(x.tot);
             }
+            // The real tool's total is the sum of the three sums, not the sum of EnTot.
+            sums[3] = sums[0] + sums[1] + sums[2];
             if st.text.is_empty() {
                 st.text = text_out::energy_header(cfg.enpotzero);
             }
