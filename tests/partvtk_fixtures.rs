@@ -173,7 +173,12 @@ fn check_row(r: &Row) -> Vec<String> {
             problems.push(format!("{name}: not produced"));
         }
     }
-    let _ = std::fs::remove_dir_all(&out);
+    // ISPH_PVTK_KEEP=1 keeps the outputs for inspection.
+    if std::env::var_os("ISPH_PVTK_KEEP").is_none() {
+        let _ = std::fs::remove_dir_all(&out);
+    } else if !problems.is_empty() {
+        problems.push(format!("outputs kept in {}", out.display()));
+    }
     problems
 }
 
