@@ -72,20 +72,31 @@ pub struct Energy {
 
 /// Energies of a fluid particle (PartVTK writes zeros for the other types).
 ///
-/// The internal energy is `m·B/(ρ0(γ−1))·(1 + (γ−1)y^γ − γy^(γ−1))` with `y = ρ0/ρ`, which
-/// reproduces PartVTK bit for bit for ρ > ρ0; for ρ slightly below ρ0 the real tool's rounding
-/// differs in the last bits (the value is ~1e-9 J there).
+/// The internal energy is `m·B/(ρ0(γ−1))·(1 + (γ−1)y^γ − γy^(γ−1))` with `y = ρ0/ρ` (fitted to
+/// the real tool's values). It is evaluated as `(γ−1)·expm1(γu) − γ·expm1((γ−1)u)` with
+/// `u = ln y` from `ln_1p`, which avoids the cancellation of the plain form near ρ0: the result
+/// is bit-identical to PartVTK for ρ > ρ0; for ρ slightly below ρ0 (|EnInt| < 1e-8 J) PartVTK's
+/// own double rounding makes it differ from the exact value by up to ~5e-5 relative, which we
+/// do not reproduce.
 pub fn energy(mass: f32, pos: [f32; 3], vel: [f32; 3], rhop: f32, c: &RunConsts, zero: [f64; 3]) -> Energy {
     let v2 = vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2];
     let kin = 0.5f32 * mass * v2;
     let g = c.gravity.map(f64::from);
     let d = [f64::from(pos[0]) - zero[0], f64::from(pos[1]) - zero[1], f64::from(pos[2]) - zero[2]];
     let pot = (f64::from(mass) * -(g[0] * d[0] + g[1] * d[1] + g[2] * d[2])) as f32;
-    let gm = c.gamma;
-    let y = c.rhop0 / f64::from(rhop);
-    let int =
-        (f64::from(mass) * (c.b / (c.rhop0 * (gm - 1.0))) * (1.0 + (gm - 1.0) * y.powf(gm) - gm * y.powf(gm - 1.0))) as f32;
+    let int = (f64::from(mass) * internal_energy(f64::from(rhop), c)) as f32;
     Energy { kin, pot, int, tot: kin + pot + int }
+}
+
+/// Internal energy per unit mass (see [`energy`]).
+fn internal_energy(rho: f64, c: &RunConsts) -> f64 {
+    let gm = c.gamma;
+    if gm == 1.0 || c.rhop0 <= 0.0 || rho <= 0.0 {
+        return 0.0;
+    }
+    let u = -((rho - c.rhop0) / c.rhop0).ln_1p();
+    let bracket = (gm - 1.0) * (gm * u).exp_m1() - gm * ((gm - 1.0) * u).exp_m1();
+    (c.b / (c.rhop0 * (gm - 1.0))) * bracket
 }
 
 #[cfg(test)]
