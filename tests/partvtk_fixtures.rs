@@ -43,14 +43,26 @@ fn rows() -> Vec<Row> {
             }
             let num: u32 = cells[1].parse().ok()?;
             let cmd = cells[2].strip_prefix('`')?.strip_suffix('`')?.to_string();
-            Some(Row { num, command: cmd, output: cells[3].to_string() })
+            Some(Row {
+                num,
+                command: cmd,
+                output: cells[3].to_string(),
+            })
         })
         .filter(|r| r.command.starts_with("PartVTK ") || r.command.starts_with("PartVTKOut "))
         .collect()
 }
 
 const INPUT_OPTS: &[&str] = &["dirdata", "filedata"];
-const OUTPUT_OPTS: &[&str] = &["savevtk", "savevtp", "savecsv", "saveascii", "saveenergy", "saveresume", "savestatscsv"];
+const OUTPUT_OPTS: &[&str] = &[
+    "savevtk",
+    "savevtp",
+    "savecsv",
+    "saveascii",
+    "saveenergy",
+    "saveresume",
+    "savestatscsv",
+];
 
 /// The arguments of `command` with inputs in the fixture folder and outputs in `out`.
 fn rewrite(command: &str, out: &Path) -> (String, Vec<String>) {
@@ -125,7 +137,8 @@ fn named_outputs(cell: &str) -> Vec<String> {
 /// particles with ρ slightly below ρ0 (|EnInt| < 1e-8 J) comes from a double-precision
 /// cancellation whose exact operation order could not be reproduced; those values differ in
 /// the last bits (relative error < 1e-4). Every other byte of the file must still be identical.
-const KNOWN_DEVIATIONS: &[(u32, &str, &str, f64)] = &[(2, "out_real/PartFluidSel_0005.vtk", "EnInt", 1e-4)];
+const KNOWN_DEVIATIONS: &[(u32, &str, &str, f64)] =
+    &[(2, "out_real/PartFluidSel_0005.vtk", "EnInt", 1e-4)];
 
 /// Compares two VTK files through vtkio: same points and arrays, all values identical except
 /// `array`, whose float values may differ by `tol` relative.
@@ -134,14 +147,20 @@ fn vtk_equal_except(ours: &Path, real: &Path, array: &str, tol: f64) -> Result<(
     let (na, a) = vtk_arrays(ours);
     let (nb, b) = vtk_arrays(real);
     if na != nb || a.len() != b.len() {
-        return Err(format!("shape differs: {na}/{} vs {nb}/{}", a.len(), b.len()));
+        return Err(format!(
+            "shape differs: {na}/{} vs {nb}/{}",
+            a.len(),
+            b.len()
+        ));
     }
     for ((n1, d1), (n2, d2)) in a.iter().zip(&b) {
         if n1 != n2 {
             return Err(format!("array {n1} vs {n2}"));
         }
         if n1 == array {
-            let (IOBuffer::F32(x), IOBuffer::F32(y)) = (d1, d2) else { return Err(format!("{n1}: not float")) };
+            let (IOBuffer::F32(x), IOBuffer::F32(y)) = (d1, d2) else {
+                return Err(format!("{n1}: not float"));
+            };
             for (u, v) in x.iter().zip(y) {
                 let (u, v) = (f64::from(*u), f64::from(*v));
                 if (u - v).abs() > tol * v.abs().max(1e-30) {
@@ -188,17 +207,33 @@ fn check_row(r: &Row) -> Vec<String> {
         match std::fs::read(fixture_dir().join(rel)) {
             Err(_) => problems.push(format!("{}: not in the fixture", rel.display())),
             Ok(real) if real != ours => {
-                let known = KNOWN_DEVIATIONS.iter().find(|k| k.0 == r.num && Path::new(k.1) == rel.as_path());
+                let known = KNOWN_DEVIATIONS
+                    .iter()
+                    .find(|k| k.0 == r.num && Path::new(k.1) == rel.as_path());
                 if let Some(&(_, _, array, tol)) = known {
-                    if let Err(e) = vtk_equal_except(&out.join(rel), &fixture_dir().join(rel), array, tol) {
+                    if let Err(e) =
+                        vtk_equal_except(&out.join(rel), &fixture_dir().join(rel), array, tol)
+                    {
                         problems.push(format!("{}: {e}", rel.display()));
                     }
                     continue;
                 }
-                let at = real.iter().zip(&ours).position(|(a, b)| a != b).unwrap_or(real.len().min(ours.len()));
-                let mut msg = format!("{}: differs at byte {at} (sizes {} vs {})", rel.display(), ours.len(), real.len());
+                let at = real
+                    .iter()
+                    .zip(&ours)
+                    .position(|(a, b)| a != b)
+                    .unwrap_or(real.len().min(ours.len()));
+                let mut msg = format!(
+                    "{}: differs at byte {at} (sizes {} vs {})",
+                    rel.display(),
+                    ours.len(),
+                    real.len()
+                );
                 if !real.contains(&0) {
-                    let (o, w) = (String::from_utf8_lossy(&ours).into_owned(), String::from_utf8_lossy(&real).into_owned());
+                    let (o, w) = (
+                        String::from_utf8_lossy(&ours).into_owned(),
+                        String::from_utf8_lossy(&real).into_owned(),
+                    );
                     let first = o.lines().zip(w.lines()).find(|(a, b)| a != b);
                     if let Some((a, b)) = first {
                         msg.push_str(&format!("\n    ours: {a}\n    real: {b}"));
@@ -226,14 +261,23 @@ fn check_row(r: &Row) -> Vec<String> {
 #[test]
 fn every_partvtk_row_matches_the_real_tool() {
     let rows = rows();
-    assert!(rows.len() >= 20, "README table not parsed ({} rows)", rows.len());
+    assert!(
+        rows.len() >= 20,
+        "README table not parsed ({} rows)",
+        rows.len()
+    );
     let mut failures = Vec::new();
     for r in &rows {
         for p in check_row(r) {
             failures.push(format!("row {}: {p}", r.num));
         }
     }
-    assert!(failures.is_empty(), "{} problems:\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} problems:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -242,8 +286,12 @@ fn every_partvtk_row_matches_the_real_tool() {
 fn vtk_arrays(path: &Path) -> (usize, Vec<(String, vtkio::model::IOBuffer)>) {
     use vtkio::model::{Attribute, DataSet, Piece};
     let vtk = vtkio::Vtk::import(path).expect("vtkio parses our file");
-    let DataSet::PolyData { pieces, .. } = vtk.data else { panic!("not POLYDATA") };
-    let Some(Piece::Inline(p)) = pieces.into_iter().next() else { panic!("no inline piece") };
+    let DataSet::PolyData { pieces, .. } = vtk.data else {
+        panic!("not POLYDATA")
+    };
+    let Some(Piece::Inline(p)) = pieces.into_iter().next() else {
+        panic!("no inline piece")
+    };
     let np = p.points.len() / 3;
     let mut arrays = Vec::new();
     for a in p.data.point {
@@ -304,7 +352,10 @@ fn our_vtk_reads_back_with_an_independent_reader() {
     assert_eq!(arrays[0].1, IOBuffer::I32(vec![-1, -2, -3]));
     assert_eq!(arrays[1].1, IOBuffer::F64(vec![0.5, 1.5, 2.5]));
     assert_eq!(arrays[2].1, IOBuffer::U8(vec![7, 8, 9]));
-    assert_eq!(arrays[3].1, IOBuffer::F32((1..=9).map(|x| x as f32).collect()));
+    assert_eq!(
+        arrays[3].1,
+        IOBuffer::F32((1..=9).map(|x| x as f32).collect())
+    );
     let _ = std::fs::remove_dir_all(&out);
 }
 
@@ -336,7 +387,11 @@ fn run_on(dir: &Path, out: &Path) -> Result<(), isph::post::PostError> {
 fn missing_part_head_is_reported() {
     let t = tmp_dir("nohead");
     let data = t.join("data");
-    copy_dir(&fixture_dir().join("extra_arrays"), &data, &["Part_Head.ibi4"]);
+    copy_dir(
+        &fixture_dir().join("extra_arrays"),
+        &data,
+        &["Part_Head.ibi4"],
+    );
     let e = run_on(&data, &t).unwrap_err();
     assert_eq!(e.text, "Header file of simulation data not found.");
     let code = isph::cli::partvtk::partvtk_main(&[
@@ -365,11 +420,23 @@ fn run_with_edited_part(tag: &str, edit: impl FnOnce(&mut JbdFile)) -> isph::pos
 
 #[test]
 fn forbidden_arrays_and_types_are_reported() {
-    let e = run_with_edited_part("typearr", |f| f.root.items[0].set_array("Type", JArray::UChar(vec![0, 3, 3])));
-    assert_eq!(e.text, "Array 'Type' was found in file BI4. It is not allowed.");
-    let e = run_with_edited_part("mkarr", |f| f.root.items[0].set_array("Mk", JArray::UShort(vec![1, 1, 1])));
-    assert_eq!(e.text, "Array 'Mk' was found in file BI4. It is not allowed.");
-    let e = run_with_edited_part("llong", |f| f.root.items[0].set_array("Big", JArray::LLong(vec![1, 2, 3])));
+    let e = run_with_edited_part("typearr", |f| {
+        f.root.items[0].set_array("Type", JArray::UChar(vec![0, 3, 3]))
+    });
+    assert_eq!(
+        e.text,
+        "Array 'Type' was found in file BI4. It is not allowed."
+    );
+    let e = run_with_edited_part("mkarr", |f| {
+        f.root.items[0].set_array("Mk", JArray::UShort(vec![1, 1, 1]))
+    });
+    assert_eq!(
+        e.text,
+        "Array 'Mk' was found in file BI4. It is not allowed."
+    );
+    let e = run_with_edited_part("llong", |f| {
+        f.root.items[0].set_array("Big", JArray::LLong(vec![1, 2, 3]))
+    });
     assert_eq!(e.text, "The type of field is invalid.");
 }
 

@@ -40,7 +40,10 @@ impl Opt {
                 Err(_) => match s.trim().to_ascii_lowercase().as_str() {
                     "true" => Ok(true),
                     "false" => Ok(false),
-                    _ => Err(ArgsError::new(format!("Invalid boolean value in option '{}'.", self.text))),
+                    _ => Err(ArgsError::new(format!(
+                        "Invalid boolean value in option '{}'.",
+                        self.text
+                    ))),
                 },
             },
         }
@@ -90,12 +93,20 @@ pub fn parse(args: &[String], with_value: &[&str]) -> Result<Vec<Token>, ArgsErr
     Ok(out)
 }
 
-fn parse_into(args: &[String], with_value: &[&str], depth: usize, out: &mut Vec<Token>) -> Result<(), ArgsError> {
+fn parse_into(
+    args: &[String],
+    with_value: &[&str],
+    depth: usize,
+    out: &mut Vec<Token>,
+) -> Result<(), ArgsError> {
     let mut i = 0;
     while i < args.len() {
         let raw = &args[i];
         i += 1;
-        let Some(body) = raw.strip_prefix('-').filter(|b| !b.is_empty() && !looks_numeric(raw)) else {
+        let Some(body) = raw
+            .strip_prefix('-')
+            .filter(|b| !b.is_empty() && !looks_numeric(raw))
+        else {
             out.push(Token::Positional(raw.clone()));
             continue;
         };
@@ -110,14 +121,19 @@ fn parse_into(args: &[String], with_value: &[&str], depth: usize, out: &mut Vec<
         let text = format!("-{body}");
         if key == "opt" {
             let Some(file) = args.get(i) else {
-                return Err(ArgsError::new("The option -opt needs a file name.".to_string()));
+                return Err(ArgsError::new(
+                    "The option -opt needs a file name.".to_string(),
+                ));
             };
             i += 1;
             if depth >= MAX_OPT_DEPTH {
-                return Err(ArgsError::new(format!("Too many nested -opt files ('{file}').")));
+                return Err(ArgsError::new(format!(
+                    "Too many nested -opt files ('{file}')."
+                )));
             }
-            let content = std::fs::read_to_string(file)
-                .map_err(|_| ArgsError::new(format!("Cannot open the file '{file}' of options.")))?;
+            let content = std::fs::read_to_string(file).map_err(|_| {
+                ArgsError::new(format!("Cannot open the file '{file}' of options."))
+            })?;
             let sub = split_opt_file(&content);
             parse_into(&sub, with_value, depth + 1, out)?;
             continue;
@@ -128,12 +144,21 @@ fn parse_into(args: &[String], with_value: &[&str], depth: usize, out: &mut Vec<
                     i += 1;
                     Some(v.clone())
                 }
-                None => return Err(ArgsError::new(format!("The option '{text}' needs a value."))),
+                None => {
+                    return Err(ArgsError::new(format!(
+                        "The option '{text}' needs a value."
+                    )))
+                }
             }
         } else {
             None
         };
-        out.push(Token::Opt(Opt { key, args: opt_args, value, text }));
+        out.push(Token::Opt(Opt {
+            key,
+            args: opt_args,
+            value,
+            text,
+        }));
     }
     Ok(())
 }
@@ -194,9 +219,15 @@ pub fn parse_sign_list(s: &str) -> Vec<ListItem> {
         .filter(|t| !t.is_empty())
         .map(|t| {
             if let Some(n) = t.strip_prefix('-') {
-                ListItem { add: false, name: n.trim().to_string() }
+                ListItem {
+                    add: false,
+                    name: n.trim().to_string(),
+                }
             } else {
-                ListItem { add: true, name: t.strip_prefix('+').unwrap_or(t).trim().to_string() }
+                ListItem {
+                    add: true,
+                    name: t.strip_prefix('+').unwrap_or(t).trim().to_string(),
+                }
             }
         })
         .collect()
@@ -237,7 +268,11 @@ mod tests {
 
     #[test]
     fn keys_are_case_insensitive_and_args_split() {
-        let t = parse(&s(&["-DirData", "d", "-First:5", "-onlypos:-1:0:0:1:2:3"]), &["dirdata"]).unwrap();
+        let t = parse(
+            &s(&["-DirData", "d", "-First:5", "-onlypos:-1:0:0:1:2:3"]),
+            &["dirdata"],
+        )
+        .unwrap();
         let o = opts(t);
         assert_eq!(o[0].key, "dirdata");
         assert_eq!(o[0].value.as_deref(), Some("d"));
@@ -276,9 +311,18 @@ mod tests {
     #[test]
     fn sign_lists_and_ranges() {
         let l = parse_sign_list("-all,+fluid,bound");
-        assert_eq!(l[0], ListItem { add: false, name: "all".into() });
+        assert_eq!(
+            l[0],
+            ListItem {
+                add: false,
+                name: "all".into()
+            }
+        );
         assert!(l[1].add && l[2].add);
-        assert_eq!(parse_ranges("0-4,7,10-8"), Some(vec![(0, 4), (7, 7), (8, 10)]));
+        assert_eq!(
+            parse_ranges("0-4,7,10-8"),
+            Some(vec![(0, 4), (7, 7), (8, 10)])
+        );
         assert_eq!(parse_ranges("x"), None);
     }
 }

@@ -42,11 +42,18 @@ pub fn g_prec(v: f64, prec: usize) -> String {
     }
     let p = prec.max(1);
     if v == 0.0 {
-        return if v.is_sign_negative() { "-0".into() } else { "0".into() };
+        return if v.is_sign_negative() {
+            "-0".into()
+        } else {
+            "0".into()
+        };
     }
     // Exponent after rounding to p significant digits.
     let r = format!("{v:.prec$e}", prec = p - 1);
-    let x: i32 = r.split_once('e').and_then(|(_, ex)| ex.parse().ok()).unwrap_or(0);
+    let x: i32 = r
+        .split_once('e')
+        .and_then(|(_, ex)| ex.parse().ok())
+        .unwrap_or(0);
     if x < -4 || x >= p as i32 {
         let (m, _) = r.split_once('e').unwrap_or((&r, "0"));
         let m = strip_zeros(m);

@@ -64,7 +64,10 @@ impl ArrayData {
 
     /// True for the triple types.
     pub fn is_triple(&self) -> bool {
-        matches!(self, ArrayData::I32x3(_) | ArrayData::U32x3(_) | ArrayData::F32x3(_) | ArrayData::F64x3(_))
+        matches!(
+            self,
+            ArrayData::I32x3(_) | ArrayData::U32x3(_) | ArrayData::F32x3(_) | ArrayData::F64x3(_)
+        )
     }
 
     /// True for the 8-byte integer types, which PartVTK's writers do not support.

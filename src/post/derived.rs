@@ -40,7 +40,10 @@ pub fn mass(part: &PartData, c: &RunConsts, types: &[u8]) -> Vec<f32> {
         }
     }
     let (mb, mf) = (c.mass_bound as f32, c.mass_fluid as f32);
-    types.iter().map(|&t| if t == 3 { mf } else { mb }).collect()
+    types
+        .iter()
+        .map(|&t| if t == 3 { mf } else { mb })
+        .collect()
 }
 
 fn as_f32(a: &super::data::ArrayData) -> Option<Vec<f32>> {
@@ -78,14 +81,30 @@ pub struct Energy {
 /// is bit-identical to PartVTK for ρ > ρ0; for ρ slightly below ρ0 (|EnInt| < 1e-8 J) PartVTK's
 /// own double rounding makes it differ from the exact value by up to ~5e-5 relative, which we
 /// do not reproduce.
-pub fn energy(mass: f32, pos: [f32; 3], vel: [f32; 3], rhop: f32, c: &RunConsts, zero: [f64; 3]) -> Energy {
+pub fn energy(
+    mass: f32,
+    pos: [f32; 3],
+    vel: [f32; 3],
+    rhop: f32,
+    c: &RunConsts,
+    zero: [f64; 3],
+) -> Energy {
     let v2 = vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2];
     let kin = 0.5f32 * mass * v2;
     let g = c.gravity.map(f64::from);
-    let d = [f64::from(pos[0]) - zero[0], f64::from(pos[1]) - zero[1], f64::from(pos[2]) - zero[2]];
+    let d = [
+        f64::from(pos[0]) - zero[0],
+        f64::from(pos[1]) - zero[1],
+        f64::from(pos[2]) - zero[2],
+    ];
     let pot = (f64::from(mass) * -(g[0] * d[0] + g[1] * d[1] + g[2] * d[2])) as f32;
     let int = (f64::from(mass) * internal_energy(f64::from(rhop), c)) as f32;
-    Energy { kin, pot, int, tot: kin + pot + int }
+    Energy {
+        kin,
+        pot,
+        int,
+        tot: kin + pot + int,
+    }
 }
 
 /// Internal energy per unit mass (see [`energy`]).
@@ -100,12 +119,19 @@ fn internal_energy(rho: f64, c: &RunConsts) -> f64 {
 }
 
 #[cfg(test)]
+// Values are copied from the fixture files with all their digits.
+#[allow(clippy::excessive_precision)]
 mod tests {
     use super::*;
 
     #[test]
     fn eos_matches_fixture_value() {
-        let c = RunConsts { b: 1115537.125, rhop0: 1000.0, gamma: 7.0, ..RunConsts::default() };
+        let c = RunConsts {
+            b: 1115537.125,
+            rhop0: 1000.0,
+            gamma: 7.0,
+            ..RunConsts::default()
+        };
         assert_eq!(press_eos(1000.412841796875, &c), 3227.77783203125);
     }
 

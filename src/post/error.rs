@@ -16,12 +16,18 @@ pub struct PostError {
 impl PostError {
     /// An error without file.
     pub fn new(text: impl Into<String>) -> Self {
-        Self { text: text.into(), file: None }
+        Self {
+            text: text.into(),
+            file: None,
+        }
     }
 
     /// An error about `file`.
     pub fn file(text: impl Into<String>, file: impl Into<String>) -> Self {
-        Self { text: text.into(), file: Some(file.into()) }
+        Self {
+            text: text.into(),
+            file: Some(file.into()),
+        }
     }
 
     /// The block printed on the console: `*** Exception`, `Text: …`, `File: …`.

@@ -23,7 +23,13 @@ pub struct Filters {
 
 impl Default for Filters {
     fn default() -> Self {
-        Self { types: ALL_TYPES, ids: None, mks: None, pos: None, vel: None }
+        Self {
+            types: ALL_TYPES,
+            ids: None,
+            mks: None,
+            pos: None,
+            vel: None,
+        }
     }
 }
 
@@ -65,13 +71,16 @@ impl Filters {
 
     /// Applies `-onlyid:<ranges>`.
     pub fn set_ids(&mut self, list: &str) -> Result<(), String> {
-        self.ids = Some(parse_ranges(list).ok_or_else(|| format!("The list of Idp '{list}' is invalid."))?);
+        self.ids = Some(
+            parse_ranges(list).ok_or_else(|| format!("The list of Idp '{list}' is invalid."))?,
+        );
         Ok(())
     }
 
     /// Applies `-onlymk:<ranges>`.
     pub fn set_mks(&mut self, list: &str) -> Result<(), String> {
-        self.mks = Some(parse_ranges(list).ok_or_else(|| format!("The list of mk '{list}' is invalid."))?);
+        self.mks =
+            Some(parse_ranges(list).ok_or_else(|| format!("The list of mk '{list}' is invalid."))?);
         Ok(())
     }
 
@@ -126,7 +135,11 @@ impl Filters {
                 }
                 if let Some((lo, hi)) = self.vel {
                     let v = d.vel.get(i).copied().unwrap_or([0.0; 3]);
-                    let s = v.iter().map(|&x| f64::from(x) * f64::from(x)).sum::<f64>().sqrt();
+                    let s = v
+                        .iter()
+                        .map(|&x| f64::from(x) * f64::from(x))
+                        .sum::<f64>()
+                        .sqrt();
                     if s < lo || s > hi {
                         return false;
                     }
@@ -149,7 +162,13 @@ mod tests {
         let idp = [0, 1, 2, 9];
         let types = [0, 3, 3, 3];
         let z = [[0.0f32; 3]; 4];
-        let d = FilterInput { idp: &idp, types: &types, mks: &[1; 4], pos: &z, vel: &z };
+        let d = FilterInput {
+            idp: &idp,
+            types: &types,
+            mks: &[1; 4],
+            pos: &z,
+            vel: &z,
+        };
         assert_eq!(f.select(&d), vec![1, 2]);
         assert!(f.set_types("+water").is_err());
     }

@@ -73,18 +73,37 @@ pub fn compute(ctx: &PartCtx<'_>, idx: &[usize]) -> Forces {
     let rho: Vec<f64> = part.f32s("Rhop").iter().map(|&r| f64::from(r)).collect();
     let press: Vec<f64> = match part.array("Press") {
         Some(a) => (0..a.len()).map(|i| a.get_f64(i)[0]).collect(),
-        None => rho.iter().map(|&r| c.b * ((r / c.rhop0).powf(c.gamma) - 1.0)).collect(),
+        None => rho
+            .iter()
+            .map(|&r| c.b * ((r / c.rhop0).powf(c.gamma) - 1.0))
+            .collect(),
     };
-    let mass: Vec<f64> = crate::post::derived::mass(part, c, &ctx.types).iter().map(|&m| f64::from(m)).collect();
-    let n = pos.len().min(vel.len()).min(rho.len()).min(press.len()).min(mass.len()).min(ctx.types.len());
+    let mass: Vec<f64> = crate::post::derived::mass(part, c, &ctx.types)
+        .iter()
+        .map(|&m| f64::from(m))
+        .collect();
+    let n = pos
+        .len()
+        .min(vel.len())
+        .min(rho.len())
+        .min(press.len())
+        .min(mass.len())
+        .min(ctx.types.len());
     let h = c.h;
-    let mut out = Forces { ace: Vec::with_capacity(idx.len()), vor: Vec::with_capacity(idx.len()) };
-    if n == 0 || !(h > 0.0) {
+    let mut out = Forces {
+        ace: Vec::with_capacity(idx.len()),
+        vor: Vec::with_capacity(idx.len()),
+    };
+    if n == 0 || h.is_nan() || h <= 0.0 {
         out.ace = vec![[0.0; 3]; idx.len()];
         out.vor = vec![[0.0; 3]; idx.len()];
         return out;
     }
-    let bwen = if c.data2d { -2.7852 / h.powi(4) } else { -2.08891 / h.powi(5) };
+    let bwen = if c.data2d {
+        -2.7852 / h.powi(4)
+    } else {
+        -2.08891 / h.powi(5)
+    };
     let ks2 = 4.0 * h * h;
     let eta2 = (0.1 * h) * (0.1 * h);
     let cs0 = (c.b * c.gamma / c.rhop0).sqrt();
@@ -132,7 +151,11 @@ pub fn compute(ctx: &PartCtx<'_>, idx: &[usize]) -> Forces {
                     ace[k] -= pi_visc * fr[k];
                 }
             }
-            let cr = [dv[1] * fr[2] - dv[2] * fr[1], dv[2] * fr[0] - dv[0] * fr[2], dv[0] * fr[1] - dv[1] * fr[0]];
+            let cr = [
+                dv[1] * fr[2] - dv[2] * fr[1],
+                dv[2] * fr[0] - dv[0] * fr[2],
+                dv[0] * fr[1] - dv[1] * fr[0],
+            ];
             let vol = mass[b] / ra;
             for k in 0..3 {
                 vor[k] += vol * cr[k];

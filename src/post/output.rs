@@ -46,7 +46,8 @@ pub fn write_file(path: &str, bytes: &[u8], createdirs: bool) -> PostResult<()> 
     let p = Path::new(path);
     if createdirs {
         if let Some(parent) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(parent).map_err(|_| PostError::file("Cannot create the directory.", path))?;
+            std::fs::create_dir_all(parent)
+                .map_err(|_| PostError::file("Cannot create the directory.", path))?;
         }
     }
     crate::io::write_atomic(p, bytes).map_err(|_| PostError::file("Cannot open the file.", path))
@@ -58,8 +59,14 @@ mod tests {
 
     #[test]
     fn naming() {
-        assert_eq!(part_file("out/PartAll", Some(5), "vtk"), "out/PartAll_0005.vtk");
-        assert_eq!(part_file("out/PartAll.vtk", Some(12345), "vtk"), "out/PartAll_12345.vtk");
+        assert_eq!(
+            part_file("out/PartAll", Some(5), "vtk"),
+            "out/PartAll_0005.vtk"
+        );
+        assert_eq!(
+            part_file("out/PartAll.vtk", Some(12345), "vtk"),
+            "out/PartAll_12345.vtk"
+        );
         assert_eq!(part_file("o.d/P", None, "csv"), "o.d/P.csv");
         assert_eq!(with_ext("out/Energy", "csv"), "out/Energy.csv");
         assert_eq!(with_ext("out/E.txt", "csv"), "out/E.txt");

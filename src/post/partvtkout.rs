@@ -51,14 +51,25 @@ const WITH_VALUE: &[&str] = &["dirdata", "filexml", "savevtk", "savecsv", "saver
 
 fn parse(argv: &[String]) -> PostResult<Config> {
     let toks = args::parse(argv, WITH_VALUE).map_err(|e| PostError::new(e.message))?;
-    let mut c = Config { createdirs: true, ..Config::default() };
+    let mut c = Config {
+        createdirs: true,
+        ..Config::default()
+    };
     for t in toks {
         let o = match t {
             Token::Opt(o) => o,
-            Token::Positional(p) => return Err(PostError::new(format!("Parameter \"{p}\" unrecognised or invalid."))),
+            Token::Positional(p) => {
+                return Err(PostError::new(format!(
+                    "Parameter \"{p}\" unrecognised or invalid."
+                )))
+            }
         };
         let bad = || PostError::new(format!("Parameter \"{}\" unrecognised or invalid.", o.text));
-        let num = |i: usize| o.arg(i).and_then(|s| s.trim().parse::<u32>().ok()).ok_or_else(bad);
+        let num = |i: usize| {
+            o.arg(i)
+                .and_then(|s| s.trim().parse::<u32>().ok())
+                .ok_or_else(bad)
+        };
         match o.key.as_str() {
             "dirdata" => c.dirdata = o.value.clone().unwrap_or_default(),
             "first" => c.first = Some(num(0)?),
@@ -68,7 +79,11 @@ fn parse(argv: &[String]) -> PostResult<Config> {
             "onlynew" => c.onlynew = o.bool_value().map_err(|e| PostError::new(e.message))?,
             "createdirs" => c.createdirs = o.bool_value().map_err(|e| PostError::new(e.message))?,
             "filexml" | "csvsep" => {}
-            "savecsv" => return Err(PostError::new("-savecsv is not supported by isph partvtkout yet.")),
+            "savecsv" => {
+                return Err(PostError::new(
+                    "-savecsv is not supported by isph partvtkout yet.",
+                ))
+            }
             _ => return Err(bad()),
         }
     }
@@ -80,7 +95,10 @@ pub fn load_out_parts(dir: &str, log: &mut dyn Write) -> PostResult<Vec<OutPart>
     let mut parts = Vec::new();
     let first = join(dir, "PartOut_000.obi4");
     if !Path::new(&first).is_file() {
-        return Err(PostError::file("File with excluded particles was not found.", first));
+        return Err(PostError::file(
+            "File with excluded particles was not found.",
+            first,
+        ));
     }
     for block in 0u32.. {
         let path = join(dir, &format!("PartOut_{block:03}.obi4"));
@@ -91,14 +109,19 @@ pub fn load_out_parts(dir: &str, log: &mut dyn Write) -> PostResult<Vec<OutPart>
         let f = JbdFile::read(Path::new(&path), Some("JPartOutBi4"))
             .map_err(|_| PostError::file("File with excluded particles is invalid.", &path))?;
         for it in f.appended.iter().filter(|i| i.name.starts_with("PART_")) {
-            parts.push(out_part(it).ok_or_else(|| PostError::file("PART data is invalid.", &path))?);
+            parts
+                .push(out_part(it).ok_or_else(|| PostError::file("PART data is invalid.", &path))?);
         }
     }
     Ok(parts)
 }
 
 fn out_part(it: &Item) -> Option<OutPart> {
-    let pos = match it.array("Pos").or_else(|| it.array("Posd")).map(|a| &a.data) {
+    let pos = match it
+        .array("Pos")
+        .or_else(|| it.array("Posd"))
+        .map(|a| &a.data)
+    {
         Some(JArray::Float3(v)) => v.clone(),
         Some(JArray::Double3(v)) => v.iter().map(|p| p.map(|x| x as f32)).collect(),
         _ => return None,
@@ -110,7 +133,10 @@ fn out_part(it: &Item) -> Option<OutPart> {
         pos,
         vel: it.array_f32x3("Vel")?.to_vec(),
         rhop: it.array_f32("Rhop")?.to_vec(),
-        motive: it.array_u8("Motive").map(<[u8]>::to_vec).unwrap_or_default(),
+        motive: it
+            .array_u8("Motive")
+            .map(<[u8]>::to_vec)
+            .unwrap_or_default(),
     };
     let n = p.idp.len();
     (p.pos.len() == n && p.vel.len() == n && p.rhop.len() == n).then_some(p)
@@ -128,8 +154,16 @@ pub fn run(argv: &[String], log: &mut dyn Write) -> PostResult<()> {
     let last = cfg.last.unwrap_or(last_out);
     if let Some(base) = &cfg.savevtk {
         for p in first..=last {
-            let sel: Vec<&OutPart> =
-                parts.iter().filter(|o| if cfg.onlynew { o.cpart == p } else { o.cpart <= p }).collect();
+            let sel: Vec<&OutPart> = parts
+                .iter()
+                .filter(|o| {
+                    if cfg.onlynew {
+                        o.cpart == p
+                    } else {
+                        o.cpart <= p
+                    }
+                })
+                .collect();
             let bytes = vtk_of(&sel).map_err(|e| PostError::new(e.to_string()))?;
             let file = part_file(base, Some(p), "vtk");
             write_file(&file, &bytes, cfg.createdirs)?;
@@ -153,14 +187,28 @@ fn vtk_of(sel: &[&OutPart]) -> Result<Vec<u8>, vtk_legacy::VtkError> {
     let idp = ArrayData::U32(sel.iter().flat_map(|o| o.idp.iter().copied()).collect());
     let vel = ArrayData::F32x3(sel.iter().flat_map(|o| o.vel.iter().copied()).collect());
     let rhop = ArrayData::F32(sel.iter().flat_map(|o| o.rhop.iter().copied()).collect());
-    let mot: Vec<u8> =
-        sel.iter().flat_map(|o| (0..o.idp.len()).map(|i| o.motive.get(i).copied().unwrap_or(0))).collect();
+    let mot: Vec<u8> = sel
+        .iter()
+        .flat_map(|o| (0..o.idp.len()).map(|i| o.motive.get(i).copied().unwrap_or(0)))
+        .collect();
     let mot = ArrayData::U8(mot);
     let f = [
-        VtkField { name: "Idp", data: &idp },
-        VtkField { name: "Vel", data: &vel },
-        VtkField { name: "Rhop", data: &rhop },
-        VtkField { name: "Motive", data: &mot },
+        VtkField {
+            name: "Idp",
+            data: &idp,
+        },
+        VtkField {
+            name: "Vel",
+            data: &vel,
+        },
+        VtkField {
+            name: "Rhop",
+            data: &rhop,
+        },
+        VtkField {
+            name: "Motive",
+            data: &mot,
+        },
     ];
     vtk_legacy::encode(&pos, &f)
 }

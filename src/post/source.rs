@@ -53,10 +53,17 @@ pub fn join(dir: &str, name: &str) -> String {
 pub fn load_head(dir: &str) -> PostResult<RunHead> {
     let path = join(dir, "Part_Head.ibi4");
     if !Path::new(&path).is_file() {
-        return Err(PostError::file("Header file of simulation data not found.", path));
+        return Err(PostError::file(
+            "Header file of simulation data not found.",
+            path,
+        ));
     }
-    let f = JbdFile::read_plain(Path::new(&path), None)
-        .map_err(|e| PostError::file(format!("Header file of simulation data is invalid ({e})."), &path))?;
+    let f = JbdFile::read_plain(Path::new(&path), None).map_err(|e| {
+        PostError::file(
+            format!("Header file of simulation data is invalid ({e})."),
+            &path,
+        )
+    })?;
     head_from_item(&f.root).map_err(|t| PostError::file(t, &path))
 }
 
@@ -94,7 +101,12 @@ fn head_from_item(root: &Item) -> Result<RunHead, String> {
             };
             let count = u64::from(it.value_u32("Count").unwrap_or(0));
             let mk = it.value_u32("Mk").unwrap_or(0);
-            blocks.push(MkBlock { kind, mk, begin, count });
+            blocks.push(MkBlock {
+                kind,
+                mk,
+                begin,
+                count,
+            });
             begin += count;
         }
     }
@@ -153,7 +165,11 @@ fn convert(a: &JArray) -> Option<ArrayData> {
 
 /// Reads one Part file. `expect_item`, when given, is the required name of its PART item
 /// (`PART_0005`); otherwise the first `PART_` item is used. The root constants refine `consts`.
-pub fn load_part(path: &str, expect_item: Option<&str>, consts: &mut RunConsts) -> PostResult<PartData> {
+pub fn load_part(
+    path: &str,
+    expect_item: Option<&str>,
+    consts: &mut RunConsts,
+) -> PostResult<PartData> {
     let bad = || PostError::file("PART data is invalid.", path);
     let f = JbdFile::read_plain(Path::new(path), None).map_err(|_| bad())?;
     if f.root.name != "JPartDataBi4" {
@@ -174,15 +190,29 @@ fn part_from_item(item: &Item, path: &str) -> PostResult<PartData> {
     let mut arrays = Vec::with_capacity(item.arrays.len());
     for a in &item.arrays {
         if a.name == "Type" || a.name == "Mk" {
-            return Err(PostError::file(format!("Array '{}' was found in file BI4. It is not allowed.", a.name), path));
+            return Err(PostError::file(
+                format!(
+                    "Array '{}' was found in file BI4. It is not allowed.",
+                    a.name
+                ),
+                path,
+            ));
         }
-        let data = convert(&a.data).ok_or_else(|| PostError::file("The type of field is invalid.", path))?;
+        let data = convert(&a.data)
+            .ok_or_else(|| PostError::file("The type of field is invalid.", path))?;
         if data.is_wide_int() {
             return Err(PostError::file("The type of field is invalid.", path));
         }
-        arrays.push(NamedArray { name: a.name.clone(), data });
+        arrays.push(NamedArray {
+            name: a.name.clone(),
+            data,
+        });
     }
-    let part = PartData { cpart, time, arrays };
+    let part = PartData {
+        cpart,
+        time,
+        arrays,
+    };
     let np = part.np();
     let std_ok = matches!(part.array("Idp"), Some(ArrayData::U32(_)))
         && part.pos_f32().len() == np

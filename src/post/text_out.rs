@@ -96,9 +96,15 @@ fn value_text(d: &ArrayData, i: usize, sep: &str, float_w: usize) -> String {
         ArrayData::U64(v) => v.get(i).map_or(String::new(), |x| x.to_string()),
         ArrayData::F32(v) => v.get(i).map_or(String::new(), |&x| e7(f64::from(x))),
         ArrayData::F64(v) => v.get(i).map_or(String::new(), |&x| e12(x)),
-        ArrayData::I32x3(v) => v.get(i).map_or(String::new(), |e| e.map(|x| x.to_string()).join(sep)),
-        ArrayData::U32x3(v) => v.get(i).map_or(String::new(), |e| e.map(|x| x.to_string()).join(sep)),
-        ArrayData::F32x3(v) => v.get(i).map_or(String::new(), |e| e.map(|x| e7(f64::from(x))).join(sep)),
+        ArrayData::I32x3(v) => v
+            .get(i)
+            .map_or(String::new(), |e| e.map(|x| x.to_string()).join(sep)),
+        ArrayData::U32x3(v) => v
+            .get(i)
+            .map_or(String::new(), |e| e.map(|x| x.to_string()).join(sep)),
+        ArrayData::F32x3(v) => v
+            .get(i)
+            .map_or(String::new(), |e| e.map(|x| e7(f64::from(x))).join(sep)),
         ArrayData::F64x3(v) => v.get(i).map_or(String::new(), |e| e.map(e12).join(sep)),
     }
 }
@@ -266,10 +272,24 @@ mod tests {
     fn csv_layout() {
         let pos = ArrayData::F32x3(vec![[0.0, 0.0, 0.01]]);
         let idp = ArrayData::U32(vec![1]);
-        let cols = [Column { name: "Pos", data: &pos }, Column { name: "Idp", data: &idp }];
-        let c = Counts { fixed: 1, ..Counts::default() };
+        let cols = [
+            Column {
+                name: "Pos",
+                data: &pos,
+            },
+            Column {
+                name: "Idp",
+                data: &idp,
+            },
+        ];
+        let c = Counts {
+            fixed: 1,
+            ..Counts::default()
+        };
         let s = part_csv(0.01, &c, &cols);
-        assert!(s.starts_with("TimeStep [s];Np;Nbound;Nfixed;Nmoving;Nfloat;Nfluid\r\n0.01;1;1;1;0;0;0\r\n\r\n"));
+        assert!(s.starts_with(
+            "TimeStep [s];Np;Nbound;Nfixed;Nmoving;Nfloat;Nfluid\r\n0.01;1;1;1;0;0;0\r\n\r\n"
+        ));
         assert!(s.contains("Pos.x [m];Pos.y [m];Pos.z [m];Idp;\r\n"));
         assert!(s.ends_with("  0.0000000E+00;  0.0000000E+00;  9.9999998E-03;1;\r\n"));
     }
@@ -280,6 +300,9 @@ mod tests {
             energy_header([0.0; 3]),
             "Part;TimeStep [s];Np;E. Kinetic [J];E. Potential [J];E. Internal [J];E. Total [J];;ZeroPos: (0 0 0)\n"
         );
-        assert_eq!(energy_line(5, 0.0500156, 2, [1.0, 2.0, 3.0, 6.0]), "5;0.050016;2;1.000000;2.000000;3.000000;6.000000\n");
+        assert_eq!(
+            energy_line(5, 0.0500156, 2, [1.0, 2.0, 3.0, 6.0]),
+            "5;0.050016;2;1.000000;2.000000;3.000000;6.000000\n"
+        );
     }
 }

@@ -90,14 +90,20 @@ impl Builtin {
     }
 
     fn from_name(lower: &str) -> Option<Builtin> {
-        BUILTINS.iter().copied().find(|b| b.name().eq_ignore_ascii_case(lower))
+        BUILTINS
+            .iter()
+            .copied()
+            .find(|b| b.name().eq_ignore_ascii_case(lower))
     }
 }
 
 /// Names of file arrays that are not user arrays: the standard arrays and those that replace a
 /// computed variable (`Press`, `Mass`).
 pub fn is_standard_array(name: &str) -> bool {
-    matches!(name, "Idp" | "Pos" | "Posd" | "Vel" | "Rhop" | "Press" | "Mass" | "Zone")
+    matches!(
+        name,
+        "Idp" | "Pos" | "Posd" | "Vel" | "Rhop" | "Press" | "Mass" | "Zone"
+    )
 }
 
 /// What is selected of one variable.
@@ -190,7 +196,10 @@ pub fn user_arrays(part: &PartData) -> Vec<UserArray> {
         .arrays
         .iter()
         .filter(|a| !is_standard_array(&a.name))
-        .map(|a| UserArray { name: a.name.clone(), triple: a.data.is_triple() })
+        .map(|a| UserArray {
+            name: a.name.clone(),
+            triple: a.data.is_triple(),
+        })
         .collect();
     v.sort_by(|a, b| a.name.cmp(&b.name));
     v
@@ -199,9 +208,21 @@ pub fn user_arrays(part: &PartData) -> Vec<UserArray> {
 /// PartVTK's list of valid variables, as printed in its error message: the file arrays in file
 /// order (`3:` marks triples), then the computed variables that the file does not provide.
 pub fn valid_list(part: &PartData) -> String {
-    let mut items: Vec<String> =
-        part.arrays.iter().map(|a| if a.data.is_triple() { format!("3:{}", a.name) } else { a.name.clone() }).collect();
-    for n in ["Zone", "Press", "Mass", "Vol", "Type", "Mk", "3:Ace", "3:Vor", "EnKin", "EnPot", "EnInt", "EnTot"] {
+    let mut items: Vec<String> = part
+        .arrays
+        .iter()
+        .map(|a| {
+            if a.data.is_triple() {
+                format!("3:{}", a.name)
+            } else {
+                a.name.clone()
+            }
+        })
+        .collect();
+    for n in [
+        "Zone", "Press", "Mass", "Vol", "Type", "Mk", "3:Ace", "3:Vor", "EnKin", "EnPot", "EnInt",
+        "EnTot",
+    ] {
         let bare = n.trim_start_matches("3:");
         if part.array(bare).is_none() {
             items.push(n.to_string());
@@ -215,9 +236,18 @@ impl VarSelection {
     pub fn default_for(part: &PartData) -> Self {
         let mut s = VarSelection {
             builtins: [Sel::Off; 15],
-            users: user_arrays(part).into_iter().map(|u| (u, Sel::Off)).collect(),
+            users: user_arrays(part)
+                .into_iter()
+                .map(|u| (u, Sel::Off))
+                .collect(),
         };
-        for b in [Builtin::Idp, Builtin::Vel, Builtin::Rhop, Builtin::Press, Builtin::Type] {
+        for b in [
+            Builtin::Idp,
+            Builtin::Vel,
+            Builtin::Rhop,
+            Builtin::Press,
+            Builtin::Type,
+        ] {
             s.set(b, Sel::Full);
         }
         s
@@ -230,7 +260,10 @@ impl VarSelection {
     }
 
     fn get(&self, b: Builtin) -> Sel {
-        BUILTINS.iter().position(|&x| x == b).map_or(Sel::Off, |i| self.builtins[i])
+        BUILTINS
+            .iter()
+            .position(|&x| x == b)
+            .map_or(Sel::Off, |i| self.builtins[i])
     }
 
     fn set_all(&mut self, sel: Sel) {
@@ -249,7 +282,12 @@ impl VarSelection {
                 continue;
             }
             if lower == "energy" {
-                for b in [Builtin::EnKin, Builtin::EnPot, Builtin::EnInt, Builtin::EnTot] {
+                for b in [
+                    Builtin::EnKin,
+                    Builtin::EnPot,
+                    Builtin::EnInt,
+                    Builtin::EnTot,
+                ] {
                     self.set(b, if item.add { Sel::Full } else { Sel::Off });
                 }
                 continue;
@@ -259,7 +297,13 @@ impl VarSelection {
                 // Positions are the points of the output; nothing to select.
                 continue;
             }
-            let bad = || format!("Variable '{}' is not defined in list of valid variables {}.", item.name, valid_list(part));
+            let bad = || {
+                format!(
+                    "Variable '{}' is not defined in list of valid variables {}.",
+                    item.name,
+                    valid_list(part)
+                )
+            };
             if let Some(b) = Builtin::from_name(base) {
                 if comp.is_some() && !b.is_triple() {
                     return Err(bad());
@@ -268,7 +312,11 @@ impl VarSelection {
                 self.set(b, update(cur, item.add, comp));
                 continue;
             }
-            let Some(u) = self.users.iter_mut().find(|u| u.0.name.eq_ignore_ascii_case(base)) else {
+            let Some(u) = self
+                .users
+                .iter_mut()
+                .find(|u| u.0.name.eq_ignore_ascii_case(base))
+            else {
                 return Err(bad());
             };
             if comp.is_some() && !u.0.triple {
@@ -347,7 +395,10 @@ mod tests {
     use crate::post::data::NamedArray;
 
     fn part() -> PartData {
-        let a = |n: &str, d: ArrayData| NamedArray { name: n.into(), data: d };
+        let a = |n: &str, d: ArrayData| NamedArray {
+            name: n.into(),
+            data: d,
+        };
         PartData {
             cpart: 1,
             time: 0.0,
@@ -373,7 +424,10 @@ mod tests {
         let mut s = VarSelection::default_for(&p);
         assert_eq!(names(&s), ["Idp", "Vel", "Rhop", "Press", "Type"]);
         s.apply("+pressure,+mk", &p).unwrap();
-        assert_eq!(names(&s), ["Idp", "Vel", "Rhop", "Press", "Type", "Mk", "Pressure"]);
+        assert_eq!(
+            names(&s),
+            ["Idp", "Vel", "Rhop", "Press", "Type", "Mk", "Pressure"]
+        );
         s.apply("-all,+GradP.y,+vel.x,+Cnt", &p).unwrap();
         assert_eq!(names(&s), ["Vel.x", "Cnt", "GradP.y"]);
     }

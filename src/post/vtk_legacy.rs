@@ -30,7 +30,9 @@ impl fmt::Display for VtkError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             VtkError::InvalidType(_) => f.write_str("The type of field is invalid."),
-            VtkError::LengthMismatch(n) => write!(f, "The number of values of array '{n}' is invalid."),
+            VtkError::LengthMismatch(n) => {
+                write!(f, "The number of values of array '{n}' is invalid.")
+            }
         }
     }
 }
@@ -61,18 +63,46 @@ fn push_be(out: &mut Vec<u8>, data: &ArrayData) {
     match data {
         ArrayData::I8(v) => out.extend(v.iter().map(|x| x.to_be_bytes()[0])),
         ArrayData::U8(v) => out.extend_from_slice(v),
-        ArrayData::I16(v) => v.iter().for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
-        ArrayData::U16(v) => v.iter().for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
-        ArrayData::I32(v) => v.iter().for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
-        ArrayData::U32(v) => v.iter().for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
-        ArrayData::I64(v) => v.iter().for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
-        ArrayData::U64(v) => v.iter().for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
-        ArrayData::F32(v) => v.iter().for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
-        ArrayData::F64(v) => v.iter().for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
-        ArrayData::I32x3(v) => v.iter().flatten().for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
-        ArrayData::U32x3(v) => v.iter().flatten().for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
-        ArrayData::F32x3(v) => v.iter().flatten().for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
-        ArrayData::F64x3(v) => v.iter().flatten().for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
+        ArrayData::I16(v) => v
+            .iter()
+            .for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
+        ArrayData::U16(v) => v
+            .iter()
+            .for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
+        ArrayData::I32(v) => v
+            .iter()
+            .for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
+        ArrayData::U32(v) => v
+            .iter()
+            .for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
+        ArrayData::I64(v) => v
+            .iter()
+            .for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
+        ArrayData::U64(v) => v
+            .iter()
+            .for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
+        ArrayData::F32(v) => v
+            .iter()
+            .for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
+        ArrayData::F64(v) => v
+            .iter()
+            .for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
+        ArrayData::I32x3(v) => v
+            .iter()
+            .flatten()
+            .for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
+        ArrayData::U32x3(v) => v
+            .iter()
+            .flatten()
+            .for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
+        ArrayData::F32x3(v) => v
+            .iter()
+            .flatten()
+            .for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
+        ArrayData::F64x3(v) => v
+            .iter()
+            .flatten()
+            .for_each(|x| out.extend_from_slice(&x.to_be_bytes())),
     }
 }
 
@@ -90,12 +120,19 @@ pub fn encode(points: &[[f32; 3]], fields: &[VtkField<'_>]) -> Result<Vec<u8>, V
     }
     if points.is_empty() {
         let zeros: Vec<ArrayData> = fields.iter().map(|f| f.data.zeros_like(1)).collect();
-        let dummy: Vec<VtkField<'_>> =
-            fields.iter().zip(&zeros).map(|(f, z)| VtkField { name: f.name, data: z }).collect();
+        let dummy: Vec<VtkField<'_>> = fields
+            .iter()
+            .zip(&zeros)
+            .map(|(f, z)| VtkField {
+                name: f.name,
+                data: z,
+            })
+            .collect();
         return encode(&[[0.0; 3]], &dummy);
     }
     let n = points.len();
-    let bytes_hint: usize = 200 + n * 20 + fields.iter().map(|f| f.data.len() * 12 + 64).sum::<usize>();
+    let bytes_hint: usize =
+        200 + n * 20 + fields.iter().map(|f| f.data.len() * 12 + 64).sum::<usize>();
     let mut out = Vec::with_capacity(bytes_hint);
     out.extend_from_slice(b"# vtk DataFile Version 3.0\nvtk output\nBINARY\nDATASET POLYDATA\n");
     out.extend_from_slice(format!("POINTS {n} float\n").as_bytes());
@@ -116,10 +153,13 @@ pub fn encode(points: &[[f32; 3]], fields: &[VtkField<'_>]) -> Result<Vec<u8>, V
     }
     out.extend_from_slice(format!("POINT_DATA {n}\n").as_bytes());
     for (k, f) in fields.iter().enumerate() {
-        let (tname, ncomp) = vtk_type(f.data).ok_or_else(|| VtkError::InvalidType(f.name.to_string()))?;
+        let (tname, ncomp) =
+            vtk_type(f.data).ok_or_else(|| VtkError::InvalidType(f.name.to_string()))?;
         if k == 0 {
             let comp = if ncomp == 3 { " 3" } else { "" };
-            out.extend_from_slice(format!("SCALARS {} {tname}{comp}\nLOOKUP_TABLE default\n", f.name).as_bytes());
+            out.extend_from_slice(
+                format!("SCALARS {} {tname}{comp}\nLOOKUP_TABLE default\n", f.name).as_bytes(),
+            );
         } else {
             if k == 1 {
                 out.extend_from_slice(format!("FIELD FieldData {}\n", fields.len() - 1).as_bytes());
@@ -140,9 +180,19 @@ mod tests {
     fn layout_of_two_fields() {
         let idp = ArrayData::U32(vec![7]);
         let ty = ArrayData::U8(vec![3]);
-        let f = [VtkField { name: "Idp", data: &idp }, VtkField { name: "Type", data: &ty }];
+        let f = [
+            VtkField {
+                name: "Idp",
+                data: &idp,
+            },
+            VtkField {
+                name: "Type",
+                data: &ty,
+            },
+        ];
         let b = encode(&[[1.0, 2.0, 3.0]], &f).unwrap();
-        let head = b"# vtk DataFile Version 3.0\nvtk output\nBINARY\nDATASET POLYDATA\nPOINTS 1 float\n";
+        let head =
+            b"# vtk DataFile Version 3.0\nvtk output\nBINARY\nDATASET POLYDATA\nPOINTS 1 float\n";
         assert!(b.starts_with(head));
         let s = String::from_utf8_lossy(&b);
         assert!(s.contains("SCALARS Idp unsigned_int\nLOOKUP_TABLE default\n"));
@@ -154,7 +204,14 @@ mod tests {
     #[test]
     fn empty_set_is_one_dummy_point() {
         let idp = ArrayData::U32(vec![]);
-        let b = encode(&[], &[VtkField { name: "Idp", data: &idp }]).unwrap();
+        let b = encode(
+            &[],
+            &[VtkField {
+                name: "Idp",
+                data: &idp,
+            }],
+        )
+        .unwrap();
         let s = String::from_utf8_lossy(&b);
         assert!(s.contains("POINTS 1 float\n"));
         assert!(s.contains("POINT_DATA 1\n"));
@@ -163,7 +220,14 @@ mod tests {
     #[test]
     fn wide_ints_are_refused() {
         let v = ArrayData::I64(vec![1]);
-        let e = encode(&[[0.0; 3]], &[VtkField { name: "L", data: &v }]).unwrap_err();
+        let e = encode(
+            &[[0.0; 3]],
+            &[VtkField {
+                name: "L",
+                data: &v,
+            }],
+        )
+        .unwrap_err();
         assert_eq!(e.to_string(), "The type of field is invalid.");
     }
 }

@@ -25,7 +25,10 @@ fn xml_type(d: &ArrayData) -> Option<(&'static str, usize)> {
 }
 
 fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('"', "&quot;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('"', "&quot;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 fn values(d: &ArrayData) -> String {
@@ -52,14 +55,23 @@ fn values(d: &ArrayData) -> String {
 pub fn encode(points: &[[f32; 3]], fields: &[VtkField<'_>]) -> Result<Vec<u8>, VtkError> {
     if points.is_empty() {
         let zeros: Vec<ArrayData> = fields.iter().map(|f| f.data.zeros_like(1)).collect();
-        let dummy: Vec<VtkField<'_>> =
-            fields.iter().zip(&zeros).map(|(f, z)| VtkField { name: f.name, data: z }).collect();
+        let dummy: Vec<VtkField<'_>> = fields
+            .iter()
+            .zip(&zeros)
+            .map(|(f, z)| VtkField {
+                name: f.name,
+                data: z,
+            })
+            .collect();
         return encode(&[[0.0; 3]], &dummy);
     }
     let n = points.len();
     let mut s = String::new();
     s.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n");
-    let _ = writeln!(s, "<PolyData>\n<Piece NumberOfPoints=\"{n}\" NumberOfVerts=\"{n}\">");
+    let _ = writeln!(
+        s,
+        "<PolyData>\n<Piece NumberOfPoints=\"{n}\" NumberOfVerts=\"{n}\">"
+    );
     s.push_str("<PointData>\n");
     for f in fields {
         let (t, nc) = xml_type(f.data).ok_or_else(|| VtkError::InvalidType(f.name.to_string()))?;
@@ -94,7 +106,14 @@ mod tests {
     #[test]
     fn small_vtp() {
         let idp = ArrayData::U32(vec![4, 5]);
-        let b = encode(&[[0.0; 3], [1.0, 2.0, 3.0]], &[VtkField { name: "Idp", data: &idp }]).unwrap();
+        let b = encode(
+            &[[0.0; 3], [1.0, 2.0, 3.0]],
+            &[VtkField {
+                name: "Idp",
+                data: &idp,
+            }],
+        )
+        .unwrap();
         let s = String::from_utf8(b).unwrap();
         assert!(s.contains("NumberOfPoints=\"2\""));
         assert!(s.contains("Name=\"Idp\""));

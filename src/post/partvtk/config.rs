@@ -80,13 +80,18 @@ fn bad_option(text: &str) -> PostError {
 }
 
 fn parse_num<T: std::str::FromStr>(o: &args::Opt, i: usize) -> PostResult<T> {
-    o.arg(i).and_then(|s| s.trim().parse().ok()).ok_or_else(|| bad_option(&o.text))
+    o.arg(i)
+        .and_then(|s| s.trim().parse().ok())
+        .ok_or_else(|| bad_option(&o.text))
 }
 
 fn parse_f64s(o: &args::Opt) -> PostResult<Vec<f64>> {
     // `-enpotzero:x,y,z` (help text) and `-enpotzero:x:y:z` are both accepted.
     let joined = o.joined_args().replace(',', ":");
-    joined.split(':').map(|s| s.trim().parse().map_err(|_| bad_option(&o.text))).collect()
+    joined
+        .split(':')
+        .map(|s| s.trim().parse().map_err(|_| bad_option(&o.text)))
+        .collect()
 }
 
 /// Parses PartVTK's arguments (without the program name).
@@ -111,12 +116,19 @@ pub fn parse(argv: &[String]) -> PostResult<Config> {
             Token::Positional(p) => return Err(bad_option(&p)),
         };
         let val = || o.value.clone().unwrap_or_default();
-        let out = |kind| Group { kind, base: val(), filters: Filters::default(), vars: Vec::new() };
+        let out = |kind| Group {
+            kind,
+            base: val(),
+            filters: Filters::default(),
+            vars: Vec::new(),
+        };
         let ferr = |m: String| PostError::new(m);
         match o.key.as_str() {
             "dirdata" => cfg.dirdata = Some(val()),
             "filedata" => cfg.filedata = Some(val()),
-            "filexml" => cfg.warnings.push("*** WARNING: -filexml option is ignored by current PartVTK tool.".into()),
+            "filexml" => cfg
+                .warnings
+                .push("*** WARNING: -filexml option is ignored by current PartVTK tool.".into()),
             "first" => cfg.first = Some(parse_num(&o, 0)?),
             "last" => cfg.last = Some(parse_num(&o, 0)?),
             "savevtk" => cfg.groups.push(out(OutKind::Vtk)),
@@ -131,10 +143,13 @@ pub fn parse(argv: &[String]) -> PostResult<Config> {
             "onlypos" => filters.set_pos(&o.args).map_err(ferr)?,
             "onlyvel" => filters.set_vel(&o.args).map_err(ferr)?,
             "vars" => vars.push(o.joined_args()),
-            "createdirs" => cfg.createdirs = o.bool_value().map_err(|e| PostError::new(e.message))?,
+            "createdirs" => {
+                cfg.createdirs = o.bool_value().map_err(|e| PostError::new(e.message))?
+            }
             "enpotzero" => {
                 let v = parse_f64s(&o)?;
-                cfg.enpotzero = <[f64; 3]>::try_from(v.as_slice()).map_err(|_| bad_option(&o.text))?;
+                cfg.enpotzero =
+                    <[f64; 3]>::try_from(v.as_slice()).map_err(|_| bad_option(&o.text))?;
             }
             "gravity" => {
                 let v = parse_f64s(&o)?;
@@ -142,8 +157,8 @@ pub fn parse(argv: &[String]) -> PostResult<Config> {
                 cfg.gravity = Some(g.map(|x| x as f32));
             }
             // Accepted for compatibility; they do not change the output of this implementation.
-            "threads" | "csvsep" | "continue" | "symparts" | "viscoauto" | "viscoart" | "viscolam" | "distinter"
-            | "distinter_2h" => {}
+            "threads" | "csvsep" | "continue" | "symparts" | "viscoauto" | "viscoart"
+            | "viscolam" | "distinter" | "distinter_2h" => {}
             _ => return Err(bad_option(&o.text)),
         }
     }

@@ -27,7 +27,12 @@ pub struct PartCtx<'a> {
 
 impl<'a> PartCtx<'a> {
     /// Prepares the per-particle type and mk.
-    pub fn new(part: &'a PartData, consts: &'a RunConsts, head: &'a RunHead, enpotzero: [f64; 3]) -> Self {
+    pub fn new(
+        part: &'a PartData,
+        consts: &'a RunConsts,
+        head: &'a RunHead,
+        enpotzero: [f64; 3],
+    ) -> Self {
         Self {
             part,
             consts,
@@ -62,7 +67,12 @@ fn pick(data: ArrayData, comp: Option<usize>) -> ArrayData {
 /// The arrays of `outs` for the particles `idx`, named as written.
 pub fn build(ctx: &PartCtx<'_>, idx: &[usize], outs: &[OutVar]) -> Vec<(String, ArrayData)> {
     let part = ctx.part;
-    let mut c = Computed { press: None, mass: None, energy: None, forces: None };
+    let mut c = Computed {
+        press: None,
+        mass: None,
+        energy: None,
+        forces: None,
+    };
     let mut result = Vec::with_capacity(outs.len());
     for o in outs {
         let data = match o {
@@ -91,13 +101,24 @@ fn builtin(ctx: &PartCtx<'_>, idx: &[usize], b: Builtin, c: &mut Computed) -> Ar
         Builtin::Mass => ArrayData::F32(mass(ctx, idx, c).clone()),
         Builtin::Vol => {
             let m = mass(ctx, idx, c).clone();
-            ArrayData::F32(m.iter().zip(idx).map(|(&m, &i)| derived::vol(m, rhop.get(i).copied().unwrap_or(1.0))).collect())
+            ArrayData::F32(
+                m.iter()
+                    .zip(idx)
+                    .map(|(&m, &i)| derived::vol(m, rhop.get(i).copied().unwrap_or(1.0)))
+                    .collect(),
+            )
         }
         Builtin::Ace | Builtin::Vor => {
             if c.forces.is_none() {
                 c.forces = Some(forces::compute(ctx, idx));
             }
-            let f = c.forces.as_ref().map(|f| if b == Builtin::Ace { f.ace.clone() } else { f.vor.clone() });
+            let f = c.forces.as_ref().map(|f| {
+                if b == Builtin::Ace {
+                    f.ace.clone()
+                } else {
+                    f.vor.clone()
+                }
+            });
             ArrayData::F32x3(f.unwrap_or_default())
         }
         Builtin::EnKin | Builtin::EnPot | Builtin::EnInt | Builtin::EnTot => {

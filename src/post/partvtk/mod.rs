@@ -57,7 +57,8 @@ pub fn run_config(cfg: &Config, log: &mut dyn Write) -> PostResult<()> {
     }
     let mut consts = head.consts.clone();
     apply_overrides(cfg, &mut consts);
-    let first_part = source::load_part(&first_path, Some(&format!("PART_{first:04}")), &mut consts)?;
+    let first_part =
+        source::load_part(&first_path, Some(&format!("PART_{first:04}")), &mut consts)?;
     let mut states = init_states(cfg, &first_part)?;
     let last = match cfg.last {
         Some(l) => l,
@@ -116,7 +117,10 @@ fn init_states(cfg: &Config, first: &PartData) -> PostResult<Vec<GroupState>> {
             for list in &g.vars {
                 vars.apply(list, first).map_err(PostError::new)?;
             }
-            Ok(GroupState { vars, text: String::new() })
+            Ok(GroupState {
+                vars,
+                text: String::new(),
+            })
         })
         .collect()
 }
@@ -132,7 +136,13 @@ fn process_part(
 ) -> PostResult<()> {
     let ctx = PartCtx::new(part, consts, head, cfg.enpotzero);
     let vel = part.f32x3("Vel");
-    let input = FilterInput { idp: part.idp(), types: &ctx.types, mks: &ctx.mks, pos: &ctx.pos, vel };
+    let input = FilterInput {
+        idp: part.idp(),
+        types: &ctx.types,
+        mks: &ctx.mks,
+        pos: &ctx.pos,
+        vel,
+    };
     for (g, st) in cfg.groups.iter().zip(states.iter_mut()) {
         let idx = g.filters.select(&input);
         write_group(cfg, g, st, &ctx, &idx, num, log)?;
@@ -156,11 +166,20 @@ fn write_group(
         OutKind::Vtk | OutKind::Vtp => {
             let arrays = fields::build(ctx, idx, &outs);
             let pts: Vec<[f32; 3]> = idx.iter().map(|&i| ctx.pos[i]).collect();
-            let fl: Vec<VtkField<'_>> = arrays.iter().map(|(n, d)| VtkField { name: n, data: d }).collect();
+            let fl: Vec<VtkField<'_>> = arrays
+                .iter()
+                .map(|(n, d)| VtkField { name: n, data: d })
+                .collect();
             let (ext, bytes) = if g.kind == OutKind::Vtk {
-                ("vtk", vtk_legacy::encode(&pts, &fl).map_err(|e| PostError::new(e.to_string()))?)
+                (
+                    "vtk",
+                    vtk_legacy::encode(&pts, &fl).map_err(|e| PostError::new(e.to_string()))?,
+                )
             } else {
-                ("vtp", super::vtp::encode(&pts, &fl).map_err(|e| PostError::new(e.to_string()))?)
+                (
+                    "vtp",
+                    super::vtp::encode(&pts, &fl).map_err(|e| PostError::new(e.to_string()))?,
+                )
             };
             let file = part_file(&g.base, num, ext);
             write_file(&file, &bytes, cfg.createdirs)?;
@@ -169,25 +188,37 @@ fn write_group(
         OutKind::Csv | OutKind::Ascii | OutKind::Stats => {
             let arrays = fields::build(ctx, idx, &outs);
             let pos = pos_array(part, idx);
-            let mut cols = vec![Column { name: "Pos", data: &pos }];
+            let mut cols = vec![Column {
+                name: "Pos",
+                data: &pos,
+            }];
             cols.extend(arrays.iter().map(|(n, d)| Column { name: n, data: d }));
             let types: Vec<u8> = idx.iter().map(|&i| ctx.types[i]).collect();
             let counts = Counts::from_types(&types);
             if g.kind == OutKind::Ascii {
                 let file = part_file(&g.base, num, "asc");
-                write_file(&file, text_out::part_ascii(&cols).as_bytes(), cfg.createdirs)?;
+                write_file(
+                    &file,
+                    text_out::part_ascii(&cols).as_bytes(),
+                    cfg.createdirs,
+                )?;
                 say(log, &format!("SaveASCII> {file}  np:{np}"));
                 return Ok(());
             }
             if g.kind == OutKind::Csv {
                 let file = part_file(&g.base, num, "csv");
-                write_file(&file, text_out::part_csv(part.time, &counts, &cols).as_bytes(), cfg.createdirs)?;
+                write_file(
+                    &file,
+                    text_out::part_csv(part.time, &counts, &cols).as_bytes(),
+                    cfg.createdirs,
+                )?;
                 say(log, &format!("SaveCSV> {file}  np:{np}"));
             }
             if st.text.is_empty() {
                 st.text = text_out::stats_header(part.time, &counts, &cols);
             }
-            st.text.push_str(&text_out::stats_line(num.unwrap_or(0), part.time, &cols));
+            st.text
+                .push_str(&text_out::stats_line(num.unwrap_or(0), part.time, &cols));
             let file = if g.kind == OutKind::Csv {
                 format!("{}_stats.csv", stem(&g.base))
             } else {
@@ -210,7 +241,12 @@ fn write_group(
             if st.text.is_empty() {
                 st.text = text_out::energy_header(cfg.enpotzero);
             }
-            st.text.push_str(&text_out::energy_line(num.unwrap_or(0), part.time, fluid.len(), sums));
+            st.text.push_str(&text_out::energy_line(
+                num.unwrap_or(0),
+                part.time,
+                fluid.len(),
+                sums,
+            ));
             let file = with_ext(&g.base, "csv");
             write_file(&file, st.text.as_bytes(), cfg.createdirs)?;
         }
