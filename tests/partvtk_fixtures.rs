@@ -454,3 +454,61 @@ fn truncated_or_garbage_part_is_reported() {
     }
     let _ = std::fs::remove_dir_all(&t);
 }
+
+// ---------------------------------------------------------------------------------------------
+// PartVTKOut with excluded particles (the fixture has none) and -filedata.
+
+#[test]
+fn partvtkout_writes_excluded_particles() {
+    use isph::io::jbd::{Item, Value};
+    let t = tmp_dir("pvout");
+    let mut root = Item::new("JPartOutBi4");
+    root.set_value("FmtVersion", Value::UInt(180320));
+    let mut it = Item::new("PART_0002");
+    it.hide = true;
+    it.set_value("Cpart", Value::UInt(2));
+    it.set_value("TimeStep", Value::Double(0.02));
+    it.set_value("Nout", Value::UInt(2));
+    it.set_array("Idp", JArray::UInt(vec![7, 9]));
+    it.set_array("Pos", JArray::Float3(vec![[1.0, 0.0, 2.0], [3.0, 0.0, 4.0]]));
+    it.set_array("Vel", JArray::Float3(vec![[0.0; 3]; 2]));
+    it.set_array("Rhop", JArray::Float(vec![1000.0, 1500.0]));
+    it.set_array("Motive", JArray::UChar(vec![1, 2]));
+    let f = JbdFile { code: "JPartOutBi4".into(), si64: false, root, appended: vec![it] };
+    f.write(&t.join("PartOut_000.obi4")).unwrap();
+    let s = |p: PathBuf| p.to_string_lossy().into_owned();
+    let args = vec![
+        "-dirdata".into(),
+        s(t.clone()),
+        "-savevtk".into(),
+        s(t.join("o/Out")),
+        "-SaveResume".into(),
+        s(t.join("o/_Resume")),
+    ];
+    partvtkout::run(&args, &mut Vec::new()).unwrap();
+    for p in 0..2 {
+        assert_eq!(std::fs::read(t.join(format!("o/Out_{p:04}.vtk"))).unwrap().len(), 112, "PART {p}: dummy point");
+    }
+    let (np, arrays) = vtk_arrays(&t.join("o/Out_0002.vtk"));
+    assert_eq!(np, 2);
+    let names: Vec<&str> = arrays.iter().map(|a| a.0.as_str()).collect();
+    assert_eq!(names, ["Idp", "Vel", "Rhop", "Motive"]);
+    let resume = std::fs::read_to_string(t.join("o/_Resume.csv")).unwrap();
+    assert_eq!(resume.lines().nth(1), Some("2;0.020000;2;1;1;0;0"));
+    let _ = std::fs::remove_dir_all(&t);
+}
+
+#[test]
+fn filedata_needs_a_part_0000_item() {
+    let t = tmp_dir("filedata");
+    let f = fixture_dir().join("extra_arrays/Part_0001.bi4");
+    let args = vec![
+        "-filedata".into(),
+        f.to_string_lossy().into_owned(),
+        "-savevtk".into(),
+        t.join("F").to_string_lossy().into_owned(),
+    ];
+    let e = partvtk::run(&args, &mut Vec::new()).unwrap_err();
+    assert_eq!(e.text, "PART data is invalid.");
+    let _ = std::fs::remove_dir_all(&t);
+}
