@@ -470,11 +470,19 @@ fn partvtkout_writes_excluded_particles() {
     it.set_value("TimeStep", Value::Double(0.02));
     it.set_value("Nout", Value::UInt(2));
     it.set_array("Idp", JArray::UInt(vec![7, 9]));
-    it.set_array("Pos", JArray::Float3(vec![[1.0, 0.0, 2.0], [3.0, 0.0, 4.0]]));
+    it.set_array(
+        "Pos",
+        JArray::Float3(vec![[1.0, 0.0, 2.0], [3.0, 0.0, 4.0]]),
+    );
     it.set_array("Vel", JArray::Float3(vec![[0.0; 3]; 2]));
     it.set_array("Rhop", JArray::Float(vec![1000.0, 1500.0]));
     it.set_array("Motive", JArray::UChar(vec![1, 2]));
-    let f = JbdFile { code: "JPartOutBi4".into(), si64: false, root, appended: vec![it] };
+    let f = JbdFile {
+        code: "JPartOutBi4".into(),
+        si64: false,
+        root,
+        appended: vec![it],
+    };
     f.write(&t.join("PartOut_000.obi4")).unwrap();
     let s = |p: PathBuf| p.to_string_lossy().into_owned();
     let args = vec![
@@ -487,7 +495,13 @@ fn partvtkout_writes_excluded_particles() {
     ];
     partvtkout::run(&args, &mut Vec::new()).unwrap();
     for p in 0..2 {
-        assert_eq!(std::fs::read(t.join(format!("o/Out_{p:04}.vtk"))).unwrap().len(), 112, "PART {p}: dummy point");
+        assert_eq!(
+            std::fs::read(t.join(format!("o/Out_{p:04}.vtk")))
+                .unwrap()
+                .len(),
+            112,
+            "PART {p}: dummy point"
+        );
     }
     let (np, arrays) = vtk_arrays(&t.join("o/Out_0002.vtk"));
     assert_eq!(np, 2);
@@ -510,5 +524,35 @@ fn filedata_needs_a_part_0000_item() {
     ];
     let e = partvtk::run(&args, &mut Vec::new()).unwrap_err();
     assert_eq!(e.text, "PART data is invalid.");
+    let _ = std::fs::remove_dir_all(&t);
+}
+
+#[test]
+fn console_lines_follow_the_real_tool() {
+    let t = tmp_dir("log");
+    let d = fixture_dir();
+    let args = vec![
+        "-dirdata".to_string(),
+        d.join("real_dambreak2d").to_string_lossy().into_owned(),
+        "-first:5".into(),
+        "-savevtk".into(),
+        t.join("S").to_string_lossy().into_owned(),
+        "-onlyid:0-4".into(),
+        "-vars:+vor,+energy".into(),
+    ];
+    let mut log = Vec::new();
+    partvtk::run(&args, &mut log).unwrap();
+    let log = String::from_utf8(log).unwrap();
+    let real = std::fs::read_to_string(d.join("logs/02_PartVTK.txt")).unwrap();
+    for key in [
+        "ConfigEnergy> ",
+        "ConfigForces> ",
+        "Automatic last PART selection: 5",
+    ] {
+        let ours: Vec<&str> = log.lines().filter(|l| l.starts_with(key)).collect();
+        let want: Vec<&str> = real.lines().filter(|l| l.starts_with(key)).collect();
+        assert_eq!(ours, want, "{key}");
+    }
+    assert!(log.contains("  np:5"));
     let _ = std::fs::remove_dir_all(&t);
 }

@@ -5,7 +5,7 @@
 //! user arrays of the Part file come last, sorted by name. A component request (`+vel.x`) writes a
 //! scalar array named `Vel.x` in the slot of its variable.
 
-use super::data::{ArrayData, PartData};
+use super::data::PartData;
 use crate::cli::args::parse_sign_list;
 
 /// Built-in (computed or standard) variables, in output order.
@@ -384,15 +384,10 @@ fn split_component(lower: &str) -> (&str, Option<usize>) {
     (lower, None)
 }
 
-/// Type of the data of a user array, for callers that need it without the part.
-pub fn user_data<'a>(part: &'a PartData, name: &str) -> Option<&'a ArrayData> {
-    part.array(name)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::post::data::NamedArray;
+    use crate::post::data::{ArrayData, NamedArray};
 
     fn part() -> PartData {
         let a = |n: &str, d: ArrayData| NamedArray {

@@ -91,7 +91,11 @@ fn builtin(ctx: &PartCtx<'_>, idx: &[usize], b: Builtin, c: &mut Computed) -> Ar
     let part = ctx.part;
     let rhop = part.f32s("Rhop");
     match b {
-        Builtin::Zone => ArrayData::U8(vec![0; idx.len()]),
+        // Zone of variable resolution: the file's array when there is one, else 0 (no VRes).
+        Builtin::Zone => match part.array("Zone") {
+            Some(z @ ArrayData::U8(_)) => z.select(idx),
+            _ => ArrayData::U8(vec![0; idx.len()]),
+        },
         Builtin::Idp => ArrayData::U32(sel(part.idp(), idx)),
         Builtin::Vel => ArrayData::F32x3(sel(part.f32x3("Vel"), idx)),
         Builtin::Rhop => ArrayData::F32(sel(rhop, idx)),
@@ -157,7 +161,7 @@ fn energies<'c>(ctx: &PartCtx<'_>, idx: &[usize], c: &'c mut Computed) -> &'c Ve
         let m = mass(ctx, idx, c).clone();
         c.energy = Some(energy_list(ctx, idx, &m));
     }
-    c.energy.get_or_insert_with(Vec::new)
+    c.energy.get_or_insert_with(|| energy_list(ctx, idx, &mass_list(ctx, idx)))
 }
 
 /// Energies of the particles `idx` given their masses.

@@ -72,6 +72,7 @@ pub fn run_config(cfg: &Config, log: &mut dyn Write) -> PostResult<()> {
         }
     };
     let mut cached = Some(first_part);
+    let mut configured = false;
     for p in first..=last {
         let path = source::part_path(&dir, p);
         let part = match cached.take() {
@@ -84,6 +85,10 @@ pub fn run_config(cfg: &Config, log: &mut dyn Write) -> PostResult<()> {
             }
         };
         say(log, &format!("LoadData> PART_{p:04}"));
+        if !configured {
+            print_config(cfg, &states, &consts, log);
+            configured = true;
+        }
         process_part(cfg, &part, &consts, &head, Some(p), &mut states, log)?;
     }
     Ok(())
@@ -100,7 +105,59 @@ fn run_filedata(cfg: &Config, file: &str, log: &mut dyn Write) -> PostResult<()>
     apply_overrides(cfg, &mut consts);
     let part = source::load_part(file, Some("PART_0000"), &mut consts)?;
     let mut states = init_states(cfg, &part)?;
+    print_config(cfg, &states, &consts, log);
     process_part(cfg, &part, &consts, &head, None, &mut states, log)
+}
+
+/// The configuration lines PartVTK prints before computing energies or forces.
+fn print_config(cfg: &Config, states: &[GroupState], c: &RunConsts, log: &mut dyn Write) {
+    use super::cfmt::g;
+    use super::vars::Builtin as B;
+    let uses = |b: B| states.iter().any(|s| s.vars.uses(b));
+    let energy = cfg.groups.iter().any(|g| g.kind == OutKind::Energy)
+        || [B::EnKin, B::EnPot, B::EnInt, B::EnTot]
+            .into_iter()
+            .any(uses);
+    let gr = c.gravity.map(|x| g(f64::from(x)));
+    if energy {
+        let z = cfg.enpotzero.map(g);
+        say(
+            log,
+            &format!(
+                "ConfigEnergy> Gravity:({},{},{})  Zero-position:({},{},{})",
+                gr[0], gr[1], gr[2], z[0], z[1], z[2]
+            ),
+        );
+        say(
+            log,
+            &format!(
+                "ConfigEnergy> Rhop0:{}  Gamma:{}  CteB:{}",
+                g(c.rhop0),
+                g(c.gamma),
+                g(c.b)
+            ),
+        );
+    }
+    if uses(B::Ace) || uses(B::Vor) {
+        say(
+            log,
+            &format!(
+                "ConfigForces> Kernel:Wendland  Dinter:{}(1 x h0)",
+                g(2.0 * c.h)
+            ),
+        );
+        say(
+            log,
+            &format!(
+                "ConfigForces> Viscosity:Artificial({}  vbf={})  Gravity:({},{},{})",
+                g(f64::from(c.visco_value)),
+                g(f64::from(c.visco_bound_factor)),
+                gr[0],
+                gr[1],
+                gr[2]
+            ),
+        );
+    }
 }
 
 fn apply_overrides(cfg: &Config, consts: &mut RunConsts) {
