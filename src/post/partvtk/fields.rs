@@ -161,7 +161,8 @@ fn energies<'c>(ctx: &PartCtx<'_>, idx: &[usize], c: &'c mut Computed) -> &'c Ve
         let m = mass(ctx, idx, c).clone();
         c.energy = Some(energy_list(ctx, idx, &m));
     }
-    c.energy.get_or_insert_with(|| energy_list(ctx, idx, &mass_list(ctx, idx)))
+    c.energy
+        .get_or_insert_with(|| energy_list(ctx, idx, &mass_list(ctx, idx)))
 }
 
 /// Energies of the particles `idx` given their masses.
