@@ -10,11 +10,29 @@
 //! `partout` map that tree to typed structs for one file kind each; `case_xml` reads GenCase's
 //! XML; [`info`] renders any container file for humans.
 
+pub mod block;
+pub mod case_bi4;
+pub mod case_xml;
 pub mod error;
+mod fields;
+pub mod head;
+pub mod info;
 pub mod jbd;
+pub mod part;
+pub mod partinfo;
+pub mod partout;
+pub mod run_header;
 
 #[cfg(test)]
 pub(crate) mod testutil;
 
+pub use block::BlockKind;
+pub use case_bi4::CaseBi4;
+pub use case_xml::{CaseXml, Constants, MkBlockDef, Parameter, Particles};
 pub use error::{Error, Result};
+pub use head::{HeadMkBlock, PartHead};
 pub use jbd::{append_item, write_atomic, Array, ArrayData, Item, JbdFile, TypeCode, Value};
+pub use part::{read_part, write_part, PartData, PartInfoValues, PartValues, Positions};
+pub use partinfo::PartInfo;
+pub use partout::{PartOut, PartOutEntry, PartOutHeader};
+pub use run_header::RunHeader;

@@ -1,0 +1,397 @@
+//! Physics checks of the CPU step on small synthetic cases (the DualSPHysics-case versions,
+//! through gencase, live in tests/).
+
+use crate::case::{BlockKind, Case, MkBlock, RunParameters, Viscosity};
+
+use super::options::IsphOptions;
+use super::step::CpuIsph;
+
+/// A 2-D tank of width `w` drawn like a DualSPHysics DBC case (one wall layer: floor and side
+/// walls up to `wall_h`), filled with water to depth `depth`, on a dp lattice (x–z plane).
+pub fn tank_2d(w: f64, depth: f64, wall_h: f64, dp: f64) -> Case {
+    dambreak_2d(
+        w,
+        w,
+        depth,
+        wall_h,
+        dp,
+        1.3,
+        Viscosity::Laminar { nu: 1e-6 },
+    )
+}
+
+/// Like [`tank_2d`], with the water column only `col_w` wide (a dam break when < `w`).
+pub fn dambreak_2d(
+    w: f64,
+    col_w: f64,
+    depth: f64,
+    wall_h: f64,
+    dp: f64,
+    coefh: f64,
+    viscosity: Viscosity,
+) -> Case {
+    let nx = (w / dp).round() as i64;
+    let nc = (col_w / dp).round() as i64;
+    let nz = (wall_h / dp).round() as i64;
+    let nd = (depth / dp).round() as i64;
+    let mut pos = Vec::new();
+    for i in 0..=nx {
+        for k in 0..=nz {
+            if k == 0 || i == 0 || i == nx {
+                pos.push([i as f64 * dp, 0.0, k as f64 * dp]);
+            }
+        }
+    }
+    let nb = pos.len();
+    for i in 1..=nc.min(nx - 1) {
+        for k in 1..=nd {
+            pos.push([i as f64 * dp, 0.0, k as f64 * dp]);
+        }
+    }
+    let np = pos.len();
+    let rhop0 = 1000.0;
+    let mass = rhop0 * dp * dp;
+    let h = coefh * dp;
+    Case {
+        name: "Tank2D".into(),
+        data2d: true,
+        data2d_posy: 0.0,
+        gravity: [0.0, 0.0, -9.81],
+        rhop0,
+        dp,
+        h,
+        b: 400.0 * 9.81 * depth * rhop0 / 7.0,
+        gamma: 7.0,
+        cfl: 0.2,
+        massbound: mass,
+        massfluid: mass,
+        blocks: vec![
+            MkBlock {
+                kind: BlockKind::Fixed,
+                mktype: 0,
+                mk: 10,
+                begin: 0,
+                count: nb as u32,
+                refmotion: None,
+            },
+            MkBlock {
+                kind: BlockKind::Fluid,
+                mktype: 0,
+                mk: 1,
+                begin: nb as u32,
+                count: (np - nb) as u32,
+                refmotion: None,
+            },
+        ],
+        params: RunParameters {
+            viscosity,
+            ..Default::default()
+        },
+        idp: (0..np as u32).collect(),
+        pos,
+        vel: vec![[0.0; 3]; np],
+        rhop: vec![rhop0 as f32; np],
+        case_pos_min: [0.0, 0.0, 0.0],
+        case_pos_max: [w, 0.0, wall_h],
+        map_pos_min: [-1.0, -1.0, -1.0],
+        map_pos_max: [w + 1.0, 1.0, 2.0 * wall_h],
+    }
+}
+
+pub fn solver_for(case: &Case) -> CpuIsph {
+    let mut o = IsphOptions::defaults(case.dim());
+    if std::env::var("NOSHIFT").is_ok() {
+        o.shift = super::options::ShiftForm::None;
+    }
+    CpuIsph::from_case(case, o).0
+}
+
+/// Still water must stay still with a hydrostatic pressure (spec/isph.md §13.1): bulk L2 error
+/// below 1 % of ρ0 g H, no drift above 0.1 dp, no spurious speed above 1e-3 √(gH).
+#[test]
+fn hydrostatic_tank_2d_stays_at_rest_with_hydrostatic_pressure() {
+    let (w, depth, dp) = (0.5, 0.25, 0.0125);
+    let case = tank_2d(w, depth, 0.35, dp);
+    let mut s = solver_for(&case);
+    let nb = s.p.n_bound;
+    let start: Vec<[f64; 3]> = s.p.pos[nb..].to_vec();
+    let g = 9.81;
+    let vref = (g * depth).sqrt();
+    let tmax = 1.0;
+    let mut max_iters = 0;
+    while s.time < tmax - 1e-12 {
+        let dt = s.next_dt().min(tmax - s.time);
+        let rep = s.step(dt).expect("step");
+        max_iters = max_iters.max(rep.ppe.map(|p| p.iterations).unwrap_or(0));
+    }
+    // Effective surface: the top particle row (p = 0 is imposed there).
+    let zs = depth;
+    let (mut e2, mut n) = (0.0, 0usize);
+    let mut umax = 0.0f64;
+    let mut drift = 0.0f64;
+    for (off, i) in (nb..s.p.len()).enumerate() {
+        let r = s.p.pos[i];
+        let u = s.p.vel[i];
+        umax = umax.max((u[0] * u[0] + u[2] * u[2]).sqrt());
+        let d0 = start[off];
+        drift = drift.max(((r[0] - d0[0]).powi(2) + (r[2] - d0[2]).powi(2)).sqrt());
+        // Bulk: away from the surface rows.
+        if r[2] < zs - 3.0 * dp {
+            let exact = 1000.0 * g * (zs - r[2]);
+            e2 += (s.p.press[i] - exact).powi(2);
+            n += 1;
+        }
+    }
+    let l2 = (e2 / n as f64).sqrt() / (1000.0 * g * depth);
+    eprintln!(
+        "L2 = {l2:.4e}, umax/vref = {:.3e}, drift/dp = {:.3}, max PPE iters {max_iters}",
+        umax / vref,
+        drift / dp
+    );
+    assert!(l2 < 0.01, "pressure L2 error {l2}");
+    assert!(drift < 0.1 * dp, "drift {drift}");
+    assert!(umax < 1e-3 * vref, "spurious speed {umax}");
+}
+
+#[test]
+#[ignore]
+fn debug_first_steps() {
+    let (w, depth, dp) = (0.5, 0.25, 0.0125);
+    let case = tank_2d(w, depth, 0.35, dp);
+    let mut s = solver_for(&case);
+    let nb = s.p.n_bound;
+    eprintln!(
+        "case bound {} total bound {} fluid {}",
+        s.p.n_case_bound,
+        nb,
+        s.p.n_fluid()
+    );
+    let nsteps: usize = std::env::var("NSTEPS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(40);
+    for step in 0..nsteps {
+        let dt = s.next_dt();
+        let rep = match s.step(dt) {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("step {step}: {e}");
+                break;
+            }
+        };
+        let mut umax = (0.0f64, 0usize);
+        for i in nb..s.p.len() {
+            let u = s.p.vel[i];
+            let m = (u[0] * u[0] + u[2] * u[2]).sqrt();
+            if m > umax.0 {
+                umax = (m, i);
+            }
+        }
+        let i = umax.1;
+        eprintln!(
+            "step {step} dt {dt:.2e} iters {:?} fs {} unc {} umax {:.3e} at {:?} D={:.3} p={:.1}",
+            rep.ppe.map(|p| (p.iterations, p.rel_residual)),
+            rep.n_free_surface,
+            rep.n_uncorrected,
+            umax.0,
+            s.p.pos[i],
+            s.div_pos()[i],
+            s.p.press[i]
+        );
+        if step == 0 || step + 1 == nsteps {
+            // Column at x = 0.25: pressure vs exact.
+            let mut col: Vec<(f64, f64, f64)> = (0..s.p.len())
+                .filter(|&j| (s.p.pos[j][0] - 0.25).abs() < 0.5 * dp)
+                .map(|j| {
+                    (
+                        s.p.pos[j][2],
+                        s.p.press[j],
+                        s.div_pos().get(j).copied().unwrap_or(-1.0),
+                    )
+                })
+                .collect();
+            col.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
+            for (z, p, d) in col {
+                eprintln!(
+                    "  z {z:.4} p {p:9.2} exact {:9.2} D {d:.3}",
+                    9810.0 * (depth - z)
+                );
+            }
+        }
+    }
+}
+
+#[test]
+#[ignore]
+fn debug_corner_particle() {
+    let (w, depth, dp) = (0.5, 0.25, 0.0125);
+    let case = tank_2d(w, depth, 0.35, dp);
+    let mut s = solver_for(&case);
+    let dt = s.next_dt();
+    s.step(dt).unwrap();
+    let nb = s.p.n_bound;
+    let i = (nb..s.p.len())
+        .find(|&i| (s.p.pos[i][0] - 0.4875).abs() < 1e-3 && (s.p.pos[i][2] - 0.25).abs() < 1e-3)
+        .unwrap();
+    eprintln!(
+        "particle {i} pos {:?} vel {:?} p {} D {}",
+        s.p.pos[i],
+        s.p.vel[i],
+        s.p.press[i],
+        s.div_pos()[i]
+    );
+    for j in 0..s.p.len() {
+        let d = crate::sph::grid::sub(&s.p.pos[j], &s.p.pos[i]);
+        let r = (d[0] * d[0] + d[2] * d[2]).sqrt();
+        if r < s.kernel.support && j != i {
+            eprintln!(
+                "  j {j:4} {} dx {:+.4} dz {:+.4} p {:9.2} hydro {:9.2}",
+                if j < s.p.n_case_bound {
+                    "wall "
+                } else if j < nb {
+                    "dummy"
+                } else {
+                    "fluid"
+                },
+                d[0],
+                d[2],
+                s.p.press[j],
+                -9810.0 * d[2]
+            );
+        }
+    }
+}
+
+#[test]
+#[ignore]
+fn debug_dambreak() {
+    let dp: f64 = std::env::var("DP")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0.02);
+    let tmax: f64 = std::env::var("TMAX")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0.8);
+    let case = dambreak_2d(
+        4.0,
+        1.0,
+        2.0,
+        3.0,
+        dp,
+        std::f64::consts::SQRT_2,
+        Viscosity::Artificial { alpha: 0.02 },
+    );
+    let mut s = solver_for(&case);
+    eprintln!(
+        "nu {:.3e} fluid {} bound {}",
+        case.nu(),
+        s.p.n_fluid(),
+        s.p.n_bound
+    );
+    let exp = [
+        (0.092031603, 1.128),
+        (0.190699774, 1.244),
+        (0.266343115, 1.464),
+        (0.32214447, 1.695),
+        (0.368058691, 1.903),
+        (0.413950339, 2.123),
+        (0.446591422, 2.365),
+        (0.495801354, 2.584),
+        (0.521851016, 2.804),
+        (0.56462754, 3.034),
+        (0.594018059, 3.219),
+        (0.636591422, 3.462),
+        (0.669255079, 3.704),
+        (0.70214447, 3.9),
+    ];
+    let t0 = std::time::Instant::now();
+    let mut next = 0usize;
+    let mut iters = 0usize;
+    let mut nsteps = 0;
+    let mut times = crate::isph::step::StageTimes::default();
+    let (mut se, mut maxe) = (0.0f64, 0.0f64);
+    while s.time < tmax {
+        let dt = s.next_dt();
+        let rep = match s.step(dt) {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("t {}: {e}", s.time);
+                break;
+            }
+        };
+        iters += rep.ppe.map(|p| p.iterations).unwrap_or(0);
+        nsteps += 1;
+        times += rep.timings;
+        if next < exp.len() && s.time >= exp[next].0 {
+            let nb = s.p.n_bound;
+            let front = (nb..s.p.len())
+                .filter(|&i| s.p.pos[i][2] < 0.03 + 1e-9)
+                .map(|i| s.p.pos[i][0])
+                .fold(0.0, f64::max);
+            let e = front - exp[next].1;
+            se += e * e;
+            maxe = maxe.max(e.abs());
+            eprintln!("t {:.3} front {front:.3} exp {:.3} err {e:+.3} dt {dt:.2e} avg iters {:.1} umax {:.2}", s.time, exp[next].1, iters as f64 / nsteps as f64, rep.max_speed);
+            next += 1;
+        }
+    }
+    eprintln!(
+        "steps {nsteps} wall {:.1}s  rms {:.3} max {:.3}  {times:?}",
+        t0.elapsed().as_secs_f64(),
+        (se / next.max(1) as f64).sqrt(),
+        maxe
+    );
+}
+
+#[test]
+#[ignore]
+fn debug_spmv_speed() {
+    let case = dambreak_2d(
+        4.0,
+        1.0,
+        2.0,
+        3.0,
+        0.02,
+        std::f64::consts::SQRT_2,
+        Viscosity::Artificial { alpha: 0.02 },
+    );
+    let mut s = solver_for(&case);
+    let dt = s.next_dt();
+    s.advect(dt);
+    s.build_neighbours();
+    s.boundary_sweep();
+    s.fluid_sweep();
+    s.predict(dt);
+    let t = std::time::Instant::now();
+    let (a, b) = s.assemble_ppe(dt).unwrap();
+    eprintln!(
+        "assemble {:.3} ms, n {} nnz {}",
+        t.elapsed().as_secs_f64() * 1e3,
+        a.nrows(),
+        a.nnz()
+    );
+    let mut y = vec![0.0; a.nrows()];
+    let t = std::time::Instant::now();
+    for _ in 0..100 {
+        a.spmv(&b, &mut y);
+    }
+    eprintln!("spmv {:.3} ms", t.elapsed().as_secs_f64() * 10.0);
+    let t = std::time::Instant::now();
+    let press0 = s.p.press.clone();
+    let st = s.solve_ppe(&a, &b).unwrap();
+    eprintln!(
+        "solve jacobi {:.3} ms {:?}",
+        t.elapsed().as_secs_f64() * 1e3,
+        st
+    );
+    s.p.press = press0;
+    s.opts.precond = super::options::Precond::Amg;
+    let t = std::time::Instant::now();
+    let st = s.solve_ppe(&a, &b).unwrap();
+    eprintln!(
+        "solve amg {:.3} ms {:?}",
+        t.elapsed().as_secs_f64() * 1e3,
+        st
+    );
+}
