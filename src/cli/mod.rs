@@ -6,6 +6,7 @@
 
 pub mod args;
 pub mod dropin;
+pub mod gencase;
 pub mod partvtk;
 pub mod run;
 
@@ -112,6 +113,7 @@ pub fn main() -> i32 {
 fn dispatch(tool: &str, args: &[String]) -> i32 {
     match tool {
         "run" => run::main(args),
+        "gencase" => gencase::main(args),
         "partvtk" => partvtk::partvtk_main(args),
         "partvtkout" => partvtk::partvtkout_main(args),
         other => {

@@ -1,0 +1,131 @@
+//! Surge front of a dam break and its error against an experiment, from Part files.
+//!
+//! Definition (as fixtures/dsph54_dambreak2d computes it for the real DualSPHysics run): the
+//! largest x among fluid particles lower than `zmax` above the floor.
+
+use std::path::Path;
+
+use crate::io::{self, PartHead};
+
+/// (time, front x) for every consecutive PART from `first` in `dir`.
+pub fn front_series(dir: &Path, first: u32, zmax: f64) -> io::Result<Vec<(f64, f64)>> {
+    let head = PartHead::read(&dir.join("Part_Head.ibi4"))?;
+    let nbound = head.case_nfixed + head.case_nmoving + head.case_nfloat;
+    let mut out = Vec::new();
+    let mut k = first;
+    loop {
+        let path = dir.join(io::part::part_file_name(k));
+        if !path.exists() {
+            break;
+        }
+        let (_h, part) = io::read_part(&path)?;
+        let pos = part.pos.to_f64();
+        let front = part
+            .idp
+            .iter()
+            .zip(pos.iter())
+            .filter(|(id, p)| **id as u64 >= nbound && p[2] < zmax)
+            .map(|(_, p)| p[0])
+            .fold(f64::NAN, f64::max);
+        out.push((part.values.time_step, front));
+        k += 1;
+    }
+    Ok(out)
+}
+
+/// Reads a two-column experiment file (time, value), skipping lines that are not numbers
+/// (headers and citations; the DualSPHysics file is cp1252, so bytes are read lossily).
+pub fn read_experiment(path: &Path) -> Result<Vec<(f64, f64)>, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(parse_experiment(&String::from_utf8_lossy(&bytes)))
+}
+
+pub fn parse_experiment(text: &str) -> Vec<(f64, f64)> {
+    text.lines()
+        .filter_map(|l| {
+            let mut it = l.split(|c: char| c.is_whitespace() || c == ';' || c == ',');
+            let mut nums = it
+                .by_ref()
+                .filter(|s| !s.is_empty())
+                .map(|s| s.parse::<f64>());
+            match (nums.next(), nums.next()) {
+                (Some(Ok(t)), Some(Ok(x))) => Some((t, x)),
+                _ => None,
+            }
+        })
+        .collect()
+}
+
+/// Linear interpolation of `series` (sorted by time) at `t`; None outside its range.
+pub fn interpolate(series: &[(f64, f64)], t: f64) -> Option<f64> {
+    let k = series.iter().position(|p| p.0 >= t)?;
+    if k == 0 {
+        return (series[0].0 == t).then_some(series[0].1);
+    }
+    let (a, b) = (series[k - 1], series[k]);
+    Some(a.1 + (b.1 - a.1) * (t - a.0) / (b.0 - a.0))
+}
+
+/// Max and RMS of simulated − experimental over the experiment points with `t ≤ tmax` that the
+/// simulation covers and whose value is below `xmax` (the tank end wall).
+pub fn front_errors(
+    sim: &[(f64, f64)],
+    exp: &[(f64, f64)],
+    tmax: f64,
+    xmax: f64,
+) -> (f64, f64, usize) {
+    let mut se = 0.0;
+    let mut maxe = 0.0f64;
+    let mut n = 0;
+    for &(t, x) in exp.iter().filter(|p| p.0 <= tmax && p.1 <= xmax) {
+        if let Some(s) = interpolate(sim, t) {
+            let e = s - x;
+            se += e * e;
+            maxe = maxe.max(e.abs());
+            n += 1;
+        }
+    }
+    (
+        (maxe),
+        if n > 0 {
+            (se / n as f64).sqrt()
+        } else {
+            f64::NAN
+        },
+        n,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_the_dualsphysics_experiment_file_and_interpolates() {
+        let e = parse_experiment("S. Koshizuka ...\ntime\tXmax(tip_dam)\n0.1\t1.2\n0.2\t1.4\n");
+        assert_eq!(e, vec![(0.1, 1.2), (0.2, 1.4)]);
+        assert!((interpolate(&e, 0.15).unwrap() - 1.3).abs() < 1e-12);
+        assert_eq!(interpolate(&e, 0.3), None);
+        let (mx, rms, n) = front_errors(
+            &[(0.0, 1.0), (1.0, 2.0)],
+            &[(0.5, 1.4), (0.25, 1.25)],
+            1.0,
+            4.0,
+        );
+        assert_eq!(n, 2);
+        assert!((mx - 0.1).abs() < 1e-12 && (rms - (0.01f64 / 2.0).sqrt()).abs() < 1e-12);
+    }
+
+    /// The real DualSPHysics front (dsph_front.csv) is reproduced from its own Part files.
+    #[test]
+    fn real_dualsphysics_front_from_part_files() {
+        let base = std::env::var("ISPH_SHARED")
+            .map(std::path::PathBuf::from)
+            .unwrap_or_else(|_| concat!(env!("CARGO_MANIFEST_DIR"), "/../shared").into());
+        let dir = base.join("fixtures/dsph54_dambreak2d/output/data");
+        let s = front_series(&dir, 0, 0.03).unwrap();
+        // Only Part_0000 is consecutive from 0 in the fixture (the others are sampled).
+        assert_eq!(s.len(), 1);
+        assert!((s[0].1 - 1.0).abs() < 0.011, "{:?}", s);
+    }
+}
