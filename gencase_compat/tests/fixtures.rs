@@ -9,11 +9,7 @@ use gencase_compat::{generate, Options};
 use std::path::Path;
 
 /// Fixtures whose shapes are not implemented yet, with the reason (printed, not silently skipped).
-const NOT_YET_SUPPORTED: &[(&str, &str)] = &[(
-    "ellipsoid",
-    "drawellipsoid is implemented (foci model, full-mode axis-aligned count exact) but its surface \
-     band is not calibrated: face/tilted blocks differ by 4-8 nodes",
-)];
+const NOT_YET_SUPPORTED: &[(&str, &str)] = &[];
 
 fn section(xml: &str, tag: &str) -> Option<String> {
     let open = format!("<{tag}");

@@ -19,10 +19,11 @@ const TUBE_IN: f64 = 0.59;
 const SPHERE_BAND: f64 = 0.58;
 /// Half thickness of a cylinder cover, in dp.
 const COVER: f64 = 0.5;
-/// Ellipsoid surface band outward / inward, in dp. Not calibrated exactly: the ellipsoid fixture's
-/// full-mode counts fit with 0.35 outward, its face counts fit no symmetric rule (known gap).
+/// Ellipsoid surface band outward / inward (exact distance to the spheroid), in dp: fits all four
+/// blocks of the ellipsoid fixture, but only in a narrow window (outward (0.3, 0.4), inward
+/// (0.40, 0.41]) — weakly established.
 const BOUT: f64 = 0.35;
-const BIN: f64 = 0.45;
+const BIN: f64 = 0.41;
 /// Band of a cylinder whose axis is not along a lattice axis, both directions and covers, in dp
 /// (`cylinder_x` tilted axis: radial deviations −0.6…+0.6 and covers ±0.6).
 const TILTED: f64 = 0.6;
@@ -228,8 +229,8 @@ pub(super) fn draw_sphere(en: &mut Engine, e: &Element) -> Result<()> {
 }
 
 /// `<drawellipsoid radius>` with two `<point>`: the points act as foci and `radius` as the sum of
-/// the distances to them (fits the extents of the ellipsoid fixture). The surface band uses the
-/// first-order distance f/|∇f| of f = |q − f1| + |q − f2| − radius.
+/// the distances to them (fits the extents of the ellipsoid fixture). Inside: |q − f1| + |q − f2|
+/// ≤ radius; surface: exact distance to the spheroid within `BOUT`/`BIN`.
 pub(super) fn draw_ellipsoid(en: &mut Engine, e: &Element) -> Result<()> {
     en.ctx.check_attrs(e, &["radius", "objname"])?;
     en.ctx.check_children(e, &["point", "layers"])?;
@@ -253,24 +254,33 @@ pub(super) fn draw_ellipsoid(en: &mut Engine, e: &Element) -> Result<()> {
         lo[ax] = c - reach;
         hi[ax] = c + reach;
     }
+    let cc = [
+        0.5 * (f1[0] + f2[0]),
+        0.5 * (f1[1] + f2[1]),
+        0.5 * (f1[2] + f2[2]),
+    ];
+    let fd = [f2[0] - f1[0], f2[1] - f1[1], f2[2] - f1[2]];
+    let fl = (fd[0] * fd[0] + fd[1] * fd[1] + fd[2] * fd[2]).sqrt();
+    let u = if fl > 0.0 {
+        [fd[0] / fl, fd[1] / fl, fd[2] / fl]
+    } else {
+        [1.0, 0.0, 0.0]
+    };
+    let sa = radius / 2.0;
+    let sb = (sa * sa - (fl / 2.0) * (fl / 2.0)).max(0.0).sqrt();
     for_nodes(en, lo, hi, |q| {
         let a = [q[0] - f1[0], q[1] - f1[1], q[2] - f1[2]];
         let b = [q[0] - f2[0], q[1] - f2[1], q[2] - f2[2]];
         let la = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
         let lb = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
         let f = la + lb - radius;
-        let mut g = [0.0; 3];
-        for i in 0..3 {
-            if la > 0.0 {
-                g[i] += a[i] / la;
-            }
-            if lb > 0.0 {
-                g[i] += b[i] / lb;
-            }
-        }
-        let gl = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt().max(1e-12);
         let inside = f <= 0.0;
-        let sd = f / gl;
+        let w = [q[0] - cc[0], q[1] - cc[1], q[2] - cc[2]];
+        let x = w[0] * u[0] + w[1] * u[1] + w[2] * u[2];
+        let pp = [w[0] - x * u[0], w[1] - x * u[1], w[2] - x * u[2]];
+        let perp = (pp[0] * pp[0] + pp[1] * pp[1] + pp[2] * pp[2]).sqrt();
+        let dist = ellipse_distance(sa, sb, x.abs(), perp);
+        let sd = if inside { -dist } else { dist };
         let surf = sd <= bout && -sd <= bin;
         match mode {
             Mode::Full => inside || surf,
@@ -279,4 +289,60 @@ pub(super) fn draw_ellipsoid(en: &mut Engine, e: &Element) -> Result<()> {
         }
     });
     Ok(())
+}
+
+/// Distance from (x, y) (first quadrant) to the ellipse x²/a² + y²/b² = 1 (a ≥ b), by bisection
+/// on the Lagrange parameter (Eberly's method).
+fn ellipse_distance(a: f64, b: f64, x: f64, y: f64) -> f64 {
+    if b <= 0.0 {
+        return ((x - x.min(a)).powi(2) + y * y).sqrt();
+    }
+    if y > 0.0 {
+        if x > 0.0 {
+            let z0 = x / a;
+            let z1 = y / b;
+            let g = z0 * z0 + z1 * z1 - 1.0;
+            if g == 0.0 {
+                return 0.0;
+            }
+            let r0 = (a / b) * (a / b);
+            let n0 = r0 * z0;
+            let mut s0 = z1 - 1.0;
+            let mut s1 = if g < 0.0 {
+                0.0
+            } else {
+                (n0 * n0 + z1 * z1).sqrt() - 1.0
+            };
+            let mut s = 0.0;
+            for _ in 0..200 {
+                s = 0.5 * (s0 + s1);
+                if s == s0 || s == s1 {
+                    break;
+                }
+                let ra = n0 / (s + r0);
+                let rb = z1 / (s + 1.0);
+                let gg = ra * ra + rb * rb - 1.0;
+                if gg > 0.0 {
+                    s0 = s;
+                } else if gg < 0.0 {
+                    s1 = s;
+                } else {
+                    break;
+                }
+            }
+            let px = r0 * x / (s + r0);
+            let py = y / (s + 1.0);
+            return ((x - px).powi(2) + (y - py).powi(2)).sqrt();
+        }
+        return (y - b).abs();
+    }
+    let numer = a * x;
+    let denom = a * a - b * b;
+    if numer < denom {
+        let xd = numer / denom;
+        let px = a * xd;
+        let py = b * (1.0 - xd * xd).max(0.0).sqrt();
+        return ((px - x).powi(2) + py * py).sqrt();
+    }
+    (x - a).abs()
 }
