@@ -33,7 +33,12 @@ pub fn log_text(gc: &GeneratedCase) -> String {
     ));
     s.push_str(&format!("Distance between points (Dp): {}\n", g(d.dp)));
     if let Some(r) = d.pointref {
-        s.push_str(&format!("Reference position: {}\n", p3(r)));
+        // GenCase abbreviates a reference with equal components (CaseDambreakVal2D: "(x): 0").
+        if r[0] == r[1] && r[1] == r[2] {
+            s.push_str(&format!("Reference position (x): {}\n", g(r[0])));
+        } else {
+            s.push_str(&format!("Reference position: {}\n", p3(r)));
+        }
     }
     s.push_str(&format!(
         "Case domain: (0,0,0)-({},{},{})\n",

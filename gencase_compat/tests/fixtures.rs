@@ -245,6 +245,25 @@ fn check_case(dir: &Path) -> Result<Outcome, String> {
             }
         }
     }
+    // Log lines we print must appear verbatim in GenCase's log (reported, not fatal).
+    if let Ok(out) = std::fs::read_to_string(dir.join(format!("{name}.out"))) {
+        let out = out.replace("\r\n", "\n");
+        let real: std::collections::HashSet<&str> = out.lines().map(str::trim_end).collect();
+        let ours = gc.log_text();
+        let missing: Vec<&str> = ours
+            .lines()
+            .filter(|l| !l.trim().is_empty() && !real.contains(l.trim_end()))
+            .collect();
+        if missing.is_empty() {
+            notes.push("log lines all found in .out".into());
+        } else {
+            notes.push(format!(
+                "{} log lines not in .out: {:?}",
+                missing.len(),
+                missing
+            ));
+        }
+    }
     // Whole document below the <case ...> line.
     let body = |s: &str| s.lines().skip(2).collect::<Vec<_>>().join("\n");
     if body(&real) == body(&gc.case_xml) {
@@ -302,4 +321,21 @@ fn all_fixtures() {
         }
     }
     assert!(failed.is_empty(), "fixtures failing: {failed:?}");
+}
+
+#[test]
+fn dp_override_changes_resolution() {
+    let def = gencase_compat::shared_dir()
+        .join("fixtures/gencase/CaseDambreakVal2D/CaseDambreakVal2D_Def.xml");
+    if !def.is_file() {
+        return;
+    }
+    let opts = Options {
+        dp_override: Some(0.02),
+        ..Default::default()
+    };
+    let g = generate(&def, &opts).expect("generation with -dp:0.02");
+    assert_eq!(g.constants.dp, 0.02);
+    let base = generate(&def, &Options::default()).expect("generation");
+    assert!(g.np() < base.np() / 3, "{} vs {}", g.np(), base.np());
 }

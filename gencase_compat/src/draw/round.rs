@@ -127,7 +127,7 @@ pub(super) fn draw_cylinder(en: &mut Engine, e: &Element) -> Result<()> {
     }
     let u = [axis[0] / len, axis[1] / len, axis[2] / len];
     // In 2-D (a disk in the x-z plane) the same ±0.6 band holds (circle_2d, fillbox_2d).
-    let aligned = u.iter().filter(|c| **c == 0.0).count() == 2 && !en.dom.data2d;
+    let aligned = u.iter().filter(|c| c.abs() < 1e-12).count() == 2 && !en.dom.data2d;
     if !en.begin_shape(e)? {
         return Ok(());
     }
