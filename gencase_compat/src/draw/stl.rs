@@ -4,7 +4,7 @@
 //! then the current transformation.
 
 use super::matrix::Mat;
-use super::tri::{draw_triangles, mark_near, snap};
+use super::tri::{draw_triangles, snap};
 use super::{Engine, Mode};
 use crate::error::Result;
 use crate::xml::Element;
@@ -68,43 +68,70 @@ pub fn read_stl(path: &Path) -> std::result::Result<Vec<[V3; 3]>, String> {
         .collect())
 }
 
-/// Whether q is inside a closed triangle surface (ray parity along a slightly skewed direction).
-fn inside(q: V3, tris: &[[V3; 3]]) -> bool {
-    let d = [0.000_123_7, 0.000_311_3, 1.0];
-    let mut n = 0;
+/// Fill the inside of a closed triangle surface: for every (x, y) lattice column the vertical
+/// ray's crossings with the triangles (binned by their x-y extent, so the cost is about one pass
+/// over the triangles plus the filled nodes) are sorted, and nodes between odd and even crossings
+/// are inside. The ray is nudged by a tiny x-y offset so that it never runs exactly through an edge
+/// shared by two triangles.
+fn fill_inside(en: &mut Engine, tris: &[[V3; 3]]) {
+    let dom = en.dom;
+    let (nx, ny) = (dom.n[0], dom.n[1]);
+    let nudge = [1.37e-7 * dom.dp, 3.11e-7 * dom.dp];
+    let mut hits: Vec<Vec<f64>> = vec![Vec::new(); nx * ny];
+    let col_range = |ax: usize, lo: f64, hi: f64| -> Option<(usize, usize)> {
+        if dom.data2d && ax == 1 {
+            return Some((0, 0));
+        }
+        dom.clamp(
+            ax,
+            ((lo - dom.origin[ax]) / dom.dp).floor(),
+            ((hi - dom.origin[ax]) / dom.dp).ceil(),
+        )
+    };
     for t in tris {
-        // Möller–Trumbore.
-        let e1 = [t[1][0] - t[0][0], t[1][1] - t[0][1], t[1][2] - t[0][2]];
-        let e2 = [t[2][0] - t[0][0], t[2][1] - t[0][1], t[2][2] - t[0][2]];
-        let p = [
-            d[1] * e2[2] - d[2] * e2[1],
-            d[2] * e2[0] - d[0] * e2[2],
-            d[0] * e2[1] - d[1] * e2[0],
-        ];
-        let det = e1[0] * p[0] + e1[1] * p[1] + e1[2] * p[2];
+        let lo = |ax: usize| t[0][ax].min(t[1][ax]).min(t[2][ax]);
+        let hi = |ax: usize| t[0][ax].max(t[1][ax]).max(t[2][ax]);
+        let (Some(ri), Some(rj)) = (col_range(0, lo(0), hi(0)), col_range(1, lo(1), hi(1))) else {
+            continue;
+        };
+        // Plane z(x, y) and 2-D barycentric test.
+        let (a, b, c) = (t[0], t[1], t[2]);
+        let det = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]);
         if det.abs() < 1e-300 {
-            continue;
+            continue; // vertical triangle: a vertical ray never crosses it
         }
-        let s = [q[0] - t[0][0], q[1] - t[0][1], q[2] - t[0][2]];
-        let u = (s[0] * p[0] + s[1] * p[1] + s[2] * p[2]) / det;
-        if !(0.0..=1.0).contains(&u) {
-            continue;
-        }
-        let qv = [
-            s[1] * e1[2] - s[2] * e1[1],
-            s[2] * e1[0] - s[0] * e1[2],
-            s[0] * e1[1] - s[1] * e1[0],
-        ];
-        let v = (d[0] * qv[0] + d[1] * qv[1] + d[2] * qv[2]) / det;
-        if v < 0.0 || u + v > 1.0 {
-            continue;
-        }
-        let tt = (e2[0] * qv[0] + e2[1] * qv[1] + e2[2] * qv[2]) / det;
-        if tt > 0.0 {
-            n += 1;
+        for i in ri.0..=ri.1 {
+            for j in rj.0..=rj.1 {
+                let p = dom.pos([i, j, 0]);
+                let (x, y) = (p[0] + nudge[0], p[1] + nudge[1]);
+                let u = ((x - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (y - a[1])) / det;
+                let v = ((b[0] - a[0]) * (y - a[1]) - (x - a[0]) * (b[1] - a[1])) / det;
+                if u < 0.0 || v < 0.0 || u + v > 1.0 {
+                    continue;
+                }
+                hits[i * ny + j].push(a[2] + u * (b[2] - a[2]) + v * (c[2] - a[2]));
+            }
         }
     }
-    n % 2 == 1
+    for i in 0..nx {
+        for j in 0..ny {
+            let h = &mut hits[i * ny + j];
+            if h.len() < 2 {
+                continue;
+            }
+            h.sort_by(f64::total_cmp);
+            for pair in h.chunks_exact(2) {
+                let a = ((pair[0] - dom.origin[2]) / dom.dp).ceil();
+                let b = ((pair[1] - dom.origin[2]) / dom.dp).floor();
+                if let Some((k0, k1)) = dom.clamp(2, a, b) {
+                    for k in k0..=k1 {
+                        let l = dom.lin(i, j, k);
+                        en.put(l);
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// `<drawfilestl file autofill>` with optional `drawscale`/`drawrotate`/`drawmove` children.
@@ -174,8 +201,7 @@ pub(super) fn draw_stl(en: &mut Engine, e: &Element) -> Result<()> {
         .collect();
     let mode = en.mode();
     if autofill && matches!(mode, Mode::Full | Mode::Solid) {
-        let pts: Vec<V3> = world.iter().flat_map(|t| t.iter().copied()).collect();
-        mark_near(en, &pts, 0.0, |q| inside(q, &world));
+        fill_inside(en, &world);
     }
     if !(autofill && mode == Mode::Solid) {
         draw_triangles(en, &snapped);
