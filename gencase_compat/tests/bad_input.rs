@@ -196,3 +196,27 @@ fn unknown_list() {
         "unknown list 'nope'",
     );
 }
+
+#[test]
+fn fillvoidpoint_fills_a_closed_tank() {
+    let body = r#"                    <setmkbound mk="0" />
+                    <drawbox>
+                        <boxfill>all</boxfill>
+                        <point x="0" y="0" z="0" />
+                        <size x="0.5" y="0.5" z="0.5" />
+                    </drawbox>
+                    <setmkfluid mk="0" />
+                    <mksave />
+                    <fillvoidpoint x="0.25" y="0.25" z="0.25" />
+                    <mkload />
+"#;
+    let g = run("fillpoint", body, "1").expect("fillvoidpoint case");
+    let fluid: usize = g
+        .blocks
+        .iter()
+        .filter(|b| b.kind == gencase_compat::BlockKind::Fluid)
+        .map(|b| b.count)
+        .sum();
+    assert_eq!(fluid, 64);
+    assert_eq!(g.np(), 216);
+}

@@ -260,13 +260,7 @@ struct FillKinds {
     bound: bool,
 }
 
-/// `<fillbox x y z>`: flood fill from the seed through nodes of the given kinds inside the box.
-pub(super) fn fill_box(en: &mut Engine, e: &Element) -> Result<()> {
-    en.ctx.check_attrs(e, &["x", "y", "z", "objname"])?;
-    en.ctx
-        .check_children(e, &["modefill", "point", "size", "endpoint"])?;
-    let seed = en.ctx.xyz(e, Some(0.0))?;
-    let mf = en.ctx.child(e, "modefill")?;
+fn modefill(en: &Engine, mf: &Element) -> Result<FillKinds> {
     en.ctx.check_attrs(mf, &[])?;
     let mut kinds = FillKinds {
         void: false,
@@ -286,6 +280,18 @@ pub(super) fn fill_box(en: &mut Engine, e: &Element) -> Result<()> {
             }
         }
     }
+    Ok(kinds)
+}
+
+/// `<fillbox x y z>`: flood fill from the seed through nodes of the given kinds inside the box.
+pub(super) fn fill_box(en: &mut Engine, e: &Element) -> Result<()> {
+    en.ctx.check_attrs(e, &["x", "y", "z", "objname"])?;
+    en.ctx
+        .check_children(e, &["modefill", "point", "size", "endpoint"])?;
+    let seed = en.ctx.xyz(e, Some(0.0))?;
+    let mf = en.ctx.child(e, "modefill")?;
+    en.ctx.check_attrs(mf, &[])?;
+    let kinds = modefill(en, mf)?;
     let (p0, p1) = box_corners(en, e)?;
     let points = en.begin_shape(e)?;
     en.fillbox_ran = true;
@@ -317,6 +323,20 @@ pub(super) fn fill_box(en: &mut Engine, e: &Element) -> Result<()> {
             None => return Ok(()),
         }
     }
+    flood(en, s, kinds, r, None);
+    Ok(())
+}
+
+/// Flood fill (6-connected; 4 in 2-D) from the node nearest to `s` through nodes of the given kinds
+/// (and, if given, only that global mk) inside the index ranges `r`, writing the current mk.
+fn flood(
+    en: &mut Engine,
+    s: [f64; 3],
+    kinds: FillKinds,
+    r: [(usize, usize); 3],
+    only_mk: Option<u16>,
+) {
+    let dom = en.dom;
     let mut si = [0usize; 3];
     for ax in 0..3 {
         let k = if dom.data2d && ax == 1 {
@@ -325,12 +345,15 @@ pub(super) fn fill_box(en: &mut Engine, e: &Element) -> Result<()> {
             dom.index_of(ax, s[ax])
         };
         if k < r[ax].0 as f64 || k > r[ax].1 as f64 {
-            return Ok(()); // seed outside the fill box: nothing to fill
+            return; // seed outside the fill region: nothing to fill
         }
         si[ax] = k as usize;
     }
     let mkcfg = en.mkcfg;
     let matches = |v: u16| -> bool {
+        if only_mk.is_some_and(|m| m != v) {
+            return false;
+        }
         if v == 0 {
             kinds.void
         } else if mkcfg.is_fluid(v) {
@@ -341,7 +364,7 @@ pub(super) fn fill_box(en: &mut Engine, e: &Element) -> Result<()> {
     };
     let start = dom.lin(si[0], si[1], si[2]);
     if !matches(en.grid[start]) {
-        return Ok(());
+        return;
     }
     let mut seen = vec![false; dom.len()];
     let mut q = VecDeque::new();
@@ -369,6 +392,49 @@ pub(super) fn fill_box(en: &mut Engine, e: &Element) -> Result<()> {
     for l in filled {
         en.put(l);
     }
+}
+
+/// `<fillpoint x y z [mkfluid|mkbound]>` + `<modefill>` and `<fillvoidpoint x y z>`: a flood fill
+/// bounded only by the domain (gencase.md §7.5, [D] — no fixture yet).
+pub(super) fn fill_point(en: &mut Engine, e: &Element) -> Result<()> {
+    let void_only = e.name == "fillvoidpoint";
+    if void_only {
+        en.ctx.check_attrs(e, &["x", "y", "z", "objname"])?;
+        en.ctx.check_children(e, &[])?;
+    } else {
+        en.ctx
+            .check_attrs(e, &["x", "y", "z", "mkfluid", "mkbound", "objname"])?;
+        en.ctx.check_children(e, &["modefill"])?;
+    }
+    let seed = en.ctx.xyz(e, Some(0.0))?;
+    let kinds = if void_only {
+        FillKinds {
+            void: true,
+            fluid: false,
+            bound: false,
+        }
+    } else {
+        modefill(en, en.ctx.child(e, "modefill")?)?
+    };
+    let only_mk = match (en.ctx.int_opt(e, "mkfluid")?, en.ctx.int_opt(e, "mkbound")?) {
+        (Some(_), Some(_)) => return Err(en.ctx.err(e, "give mkfluid or mkbound, not both")),
+        (Some(m), None) => Some(m + en.mkcfg.mkfluidfirst() as i64),
+        (None, Some(m)) => Some(m + en.mkcfg.mkboundfirst() as i64),
+        (None, None) => None,
+    };
+    let only_mk = match only_mk {
+        Some(m) if !(1..=u16::MAX as i64).contains(&m) => {
+            return Err(en.ctx.err(e, format!("mk {m} out of range")))
+        }
+        m => m.map(|m| m as u16),
+    };
+    if !en.begin_shape(e)? {
+        return Ok(());
+    }
+    let dom = en.dom;
+    let r = [(0, dom.n[0] - 1), (0, dom.n[1] - 1), (0, dom.n[2] - 1)];
+    let s = en.mat().apply(seed);
+    flood(en, s, kinds, r, only_mk);
     Ok(())
 }
 

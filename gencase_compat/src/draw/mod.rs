@@ -109,6 +109,7 @@ pub struct Engine<'a> {
     lists: HashMap<String, Element>,
     depth: usize,
     line_pos: Option<[f64; 3]>,
+    mk_stack: Vec<Cur>,
 }
 
 impl<'a> Engine<'a> {
@@ -138,6 +139,7 @@ impl<'a> Engine<'a> {
             lists: HashMap::new(),
             depth: 0,
             line_pos: None,
+            mk_stack: Vec::new(),
         }
     }
 
@@ -410,6 +412,18 @@ impl<'a> Engine<'a> {
             "exportvar" | "delvar" | "printf" | "debugout" => {}
             "drawbox" => boxes::draw_box(self, e)?,
             "fillbox" => boxes::fill_box(self, e)?,
+            "fillpoint" | "fillvoidpoint" => boxes::fill_point(self, e)?,
+            "mksave" => {
+                self.ctx.check_attrs(e, &[])?;
+                self.mk_stack.push(self.cur);
+            }
+            "mkload" => {
+                self.ctx.check_attrs(e, &[])?;
+                self.cur = self
+                    .mk_stack
+                    .pop()
+                    .ok_or_else(|| self.ctx.err(e, "mkload without a previous mksave"))?;
+            }
             "drawcylinder" => round::draw_cylinder(self, e)?,
             "drawsphere" => round::draw_sphere(self, e)?,
             "drawprism" => poly::draw_prism(self, e)?,
@@ -449,8 +463,6 @@ pub const KNOWN_UNSUPPORTED: &[&str] = &[
     "drawfilevtm",
     "drawfilecsv",
     "drawbathymetry",
-    "fillpoint",
-    "fillvoidpoint",
     "fillfigure",
     "fillprism",
     "redraw",
@@ -464,8 +476,6 @@ pub const KNOWN_UNSUPPORTED: &[&str] = &[
     "dpctesload",
     "dpctesreset",
     "setdpctes",
-    "mksave",
-    "mkload",
     "varssave",
     "varsload",
     "abort",
