@@ -13,7 +13,8 @@
 //! rotated), `fillbox`, `drawcylinder` (mask, layers), `drawsphere`, `drawellipsoid`, `drawprism`,
 //! `drawpyramid`, `drawbeach`, `drawpoint(s)`, `drawline(s)`, `setlinebegin`/`drawlineto`,
 //! `drawtriangle`, `drawquadri`, `drawtrianglesstrip`/`fan`, `drawpolygon`, `drawtriangles`,
-//! `drawfilestl`. Every other GenCase command is rejected with an error naming file, row and
+//! `drawfilestl`, `fillpoint`/`fillvoidpoint`, `mksave`/`mkload`; `<initials>` constant
+//! velocities. Every other GenCase command is rejected with an error naming file, row and
 //! element ([`draw::KNOWN_UNSUPPORTED`]).
 //!
 //! Rasterisation rules were calibrated on the real GenCase output in
