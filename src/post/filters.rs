@@ -172,4 +172,24 @@ mod tests {
         assert_eq!(f.select(&d), vec![1, 2]);
         assert!(f.set_types("+water").is_err());
     }
+
+    #[test]
+    fn position_and_speed_filters() {
+        let mut f = Filters::default();
+        f.set_pos(&["0", "0", "0", "1", "0", "1"].map(String::from))
+            .unwrap();
+        f.set_vel(&["0.5".to_string(), "2".to_string()]).unwrap();
+        let idp = [0, 1, 2];
+        let pos = [[0.5, 0.0, 0.5], [1.5, 0.0, 0.5], [1.0, 0.0, 1.0]];
+        let vel = [[1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.1]];
+        let d = FilterInput {
+            idp: &idp,
+            types: &[3; 3],
+            mks: &[1; 3],
+            pos: &pos,
+            vel: &vel,
+        };
+        assert_eq!(f.select(&d), vec![0]);
+        assert!(f.set_pos(&["1".to_string()]).is_err());
+    }
 }
