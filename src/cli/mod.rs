@@ -5,6 +5,7 @@
 //! creates links with those names, and the binary picks the tool from the name it was called by.
 
 pub mod args;
+pub mod demo;
 pub mod dropin;
 pub mod gencase;
 pub mod partvtk;
@@ -61,6 +62,11 @@ enum Cmd {
         #[arg(allow_hyphen_values = true, trailing_var_arg = true)]
         args: Vec<String>,
     },
+    /// The embedded default job: CaseDambreakVal2D in ISPH, VTK and a front plot (the default)
+    Demo {
+        #[arg(allow_hyphen_values = true, trailing_var_arg = true)]
+        args: Vec<String>,
+    },
     /// Print the item tree of any JBinaryData file (.bi4/.ibi4/.obi4)
     Info { file: std::path::PathBuf },
     /// Create links named like the DualSPHysics binaries in DIR (use it as dirbin)
@@ -87,10 +93,8 @@ pub fn main() -> i32 {
         }
     };
     match cli.cmd {
-        None => {
-            eprintln!("isph: no subcommand given (see `isph --help`).");
-            2
-        }
+        None => demo::main(&[]),
+        Some(Cmd::Demo { args }) => demo::main(&args),
         Some(Cmd::Gencase { args }) => dispatch("gencase", &args),
         Some(Cmd::Run { args }) => dispatch("run", &args),
         Some(Cmd::Partvtk { args }) => dispatch("partvtk", &args),

@@ -32,10 +32,14 @@ pub fn shifts(
             let mut grad_c = [0.0; 3];
             let mut normal = [0.0; 3];
             let mut div = 0.0;
+            let mut wall = (phys.dp * phys.dp, usize::MAX);
             for &j in nl.of(i) {
                 let j = j as usize;
                 let rij = sub(&p.pos[i], &p.pos[j]);
                 let r2 = dot(&rij, &rij);
+                if j < nb && r2 < wall.0 {
+                    wall = (r2, j);
+                }
                 if r2 >= k.support2 || r2 < 1e-18 {
                     continue;
                 }
@@ -69,6 +73,14 @@ pub fn shifts(
             let mut d = [-ds * g[0], -ds * g[1], -ds * g[2]];
             if phys.dim2 {
                 d[1] = 0.0;
+            }
+            // Never shift towards a wall (spec §6.4).
+            if wall.1 != usize::MAX {
+                let n = p.wall_normal[wall.1];
+                let dn = dot(&d, &n);
+                if dn < 0.0 {
+                    d = [d[0] - dn * n[0], d[1] - dn * n[1], d[2] - dn * n[2]];
+                }
             }
             let len = dot(&d, &d).sqrt();
             if len > cap {

@@ -27,16 +27,16 @@ impl CpuIsph {
     /// Builds the CPU solver for `case`; returns it with the number of generated dummies.
     pub fn from_case(case: &Case, opts: IsphOptions) -> (CpuIsph, usize) {
         let kernel = Kernel::new(case.params.kernel, case.h, case.dim());
-        let dummies = wall_layers::generate(
+        let layers = wall_layers::generate(
             &case.pos,
             case.n_bound(),
             case.dp,
             kernel.support,
             case.data2d,
         );
-        let p = Particles::from_case(case, &dummies);
+        let p = Particles::from_case(case, &layers);
         let phys = physics(case);
-        let nd = dummies.len();
+        let nd = layers.dummies.len();
         (CpuIsph::new(kernel, opts, phys, p), nd)
     }
 }

@@ -614,8 +614,9 @@ impl CpuIsph {
         let ustar = &self.u_star;
         let shepard = &self.bsweep.shepard;
         let wall_vel = &self.wall_vel;
-        let clamp2 = 0.25 * self.phys.dp * self.phys.dp;
-        let new_vel: Vec<[f64; 3]> = (nb..n)
+        let clamp2 = self.phys.dp * self.phys.dp;
+        let normals = &self.p.wall_normal;
+        let new_vel: Vec<([f64; 3], usize)> = (nb..n)
             .into_par_iter()
             .map(|i| {
                 let l = &fs.lmat[i];
@@ -647,27 +648,18 @@ impl CpuIsph {
                 for a in 0..3 {
                     u[a] -= dt * (gp[a] / rho0 - g[a]);
                 }
-                // Non-penetration: a particle closer than dp/2 to a wall particle loses the
-                // velocity component towards it (spec §4.8, with the direction to the nearest
-                // wall particle standing in for the wall normal).
-                if nearest.1 != usize::MAX && nearest.0 > 1e-24 {
-                    let k = nearest.1;
-                    let rn = nearest.0.sqrt();
-                    let nrm = scale(&sub(&pos[i], &pos[k]), 1.0 / rn);
-                    let w = dot(&sub(&u, &wall_vel[k]), &nrm);
-                    if w < 0.0 {
-                        for a in 0..3 {
-                            u[a] -= w * nrm[a];
-                        }
-                    }
+                // Non-penetration (spec §4.8): within dp of a wall particle, no velocity
+                // towards the wall along its normal.
+                if nearest.1 != usize::MAX {
+                    u = clamp_towards_wall(&u, &wall_vel[nearest.1], &normals[nearest.1]);
                 }
-                u
+                (u, nearest.1)
             })
             .collect();
         let mut umax2 = 0.0f64;
         let mut amax2 = 0.0f64;
         let mut worst = (0.0f64, 0usize);
-        for (off, u) in new_vel.into_iter().enumerate() {
+        for (off, (u, wall)) in new_vel.into_iter().enumerate() {
             let i = nb + off;
             if !u.iter().all(|v| v.is_finite()) {
                 return Err(StepError::NonFinite {
@@ -683,8 +675,16 @@ impl CpuIsph {
             }
             umax2 = umax2.max(s2);
             let un = self.p.vel[i];
+            let mut avg = [
+                0.5 * (un[0] + u[0]),
+                0.5 * (un[1] + u[1]),
+                0.5 * (un[2] + u[2]),
+            ];
+            if wall != usize::MAX {
+                avg = clamp_towards_wall(&avg, &self.wall_vel[wall], &self.p.wall_normal[wall]);
+            }
             for a in 0..3 {
-                self.p.pos[i][a] += 0.5 * dt * (un[a] + u[a]);
+                self.p.pos[i][a] += dt * avg[a];
             }
             self.p.vel[i] = u;
         }
@@ -759,6 +759,17 @@ impl CpuIsph {
 /// then falls back to Jacobi).
 fn build_amg(a: &CsrMatrix) -> Option<AmgPreconditioner> {
     AmgPreconditioner::new(a, &AmgOptions::default()).ok()
+}
+
+/// Removes the part of `u` that moves towards a wall of normal `n` (moving at `vw`).
+#[inline]
+fn clamp_towards_wall(u: &[f64; 3], vw: &[f64; 3], n: &[f64; 3]) -> [f64; 3] {
+    let w = dot(&sub(u, vw), n);
+    if w < 0.0 {
+        [u[0] - w * n[0], u[1] - w * n[1], u[2] - w * n[2]]
+    } else {
+        *u
+    }
 }
 
 #[inline]

@@ -19,6 +19,9 @@ pub struct Particles {
     pub n_case_bound: usize,
     /// All boundary particles (case + generated): `0..n_bound`; fluid is `n_bound..len()`.
     pub n_bound: usize,
+    /// Unit normal of each boundary particle towards the fluid side (dummies take their wall
+    /// particle's); zero when unknown. Used to keep fluid from crossing walls.
+    pub wall_normal: Vec<[f64; 3]>,
     /// Fluid particles excluded from the run (left the domain); they keep their slot but are
     /// skipped by the neighbour search and never written again.
     pub excluded: Vec<bool>,
@@ -26,7 +29,8 @@ pub struct Particles {
 
 impl Particles {
     /// Builds the state from the case and the dummy layers generated for it.
-    pub fn from_case(case: &Case, dummies: &[([f64; 3], usize)]) -> Particles {
+    pub fn from_case(case: &Case, layers: &crate::sph::wall_layers::WallLayers) -> Particles {
+        let dummies = &layers.dummies;
         let nb = case.n_bound();
         let n = case.pos.len() + dummies.len();
         let mut pos = Vec::with_capacity(n);
@@ -59,7 +63,15 @@ impl Particles {
             idp.push(case.idp[i]);
             block.push(block_of(i));
         }
+        let mut wall_normal = layers.normals.clone();
+        wall_normal.resize(nb, [0.0; 3]);
+        wall_normal.extend(
+            dummies
+                .iter()
+                .map(|(_, parent)| layers.normals.get(*parent).copied().unwrap_or([0.0; 3])),
+        );
         Particles {
+            wall_normal,
             press: vec![0.0; n],
             excluded: vec![false; n],
             pos,

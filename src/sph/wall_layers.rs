@@ -24,16 +24,23 @@ const FLUID: u8 = 2;
 const WET: u8 = 3;
 const DUMMY: u8 = 4;
 
-/// Returns the generated dummies as (position, index of the nearest case boundary particle).
-pub fn generate(
-    pos: &[[f64; 3]],
-    n_bound: usize,
-    dp: f64,
-    support: f64,
-    dim2: bool,
-) -> Vec<([f64; 3], usize)> {
+/// What the wall completion produces.
+#[derive(Clone, Debug, Default)]
+pub struct WallLayers {
+    /// Generated dummies: (position, index of the case wall particle they belong to).
+    pub dummies: Vec<([f64; 3], usize)>,
+    /// Unit normal of every case boundary particle, pointing to the wet side (zero where no
+    /// wet node touches the particle: deep inside thick walls).
+    pub normals: Vec<[f64; 3]>,
+}
+
+/// Completes the wall layers of a case (see the module documentation).
+pub fn generate(pos: &[[f64; 3]], n_bound: usize, dp: f64, support: f64, dim2: bool) -> WallLayers {
     if n_bound == 0 || pos.len() == n_bound {
-        return Vec::new();
+        return WallLayers {
+            dummies: Vec::new(),
+            normals: vec![[0.0; 3]; n_bound],
+        };
     }
     let pad = ((support + 0.5 * dp) / dp).ceil() as i64 + 1;
     let mut lo = [f64::INFINITY; 3];
@@ -168,7 +175,38 @@ pub fn generate(
             out.push((p, parent));
         }
     }
-    out
+    // Normals: the mean direction to the wet nodes touching each wall particle.
+    let normals = (0..n_bound)
+        .map(|b| {
+            let k = node_of(&pos[b]);
+            let mut n = [0.0; 3];
+            let ry = if dim2 { 0 } else { 1 };
+            for dz in -1i64..=1 {
+                for dy in -ry..=ry {
+                    for dx in -1i64..=1 {
+                        let m = [k[0] + dx, k[1] + dy, k[2] + dz];
+                        if (dx, dy, dz) == (0, 0, 0) || !in_grid(&m) || grid[lin(&m)] != WET {
+                            continue;
+                        }
+                        let len = ((dx * dx + dy * dy + dz * dz) as f64).sqrt();
+                        n[0] += dx as f64 / len;
+                        n[1] += dy as f64 / len;
+                        n[2] += dz as f64 / len;
+                    }
+                }
+            }
+            let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+            if len > 1e-9 {
+                [n[0] / len, n[1] / len, n[2] / len]
+            } else {
+                [0.0; 3]
+            }
+        })
+        .collect();
+    WallLayers {
+        dummies: out,
+        normals,
+    }
 }
 
 /// First wall particle met on the lattice walk from `k` to `k + o` (end points excluded).
@@ -213,8 +251,15 @@ mod tests {
             }
         }
         let support = 2.0 * 1.5 * dp; // 3 dp: two extra layers needed (nodes at dp and 2dp behind).
-        let d = generate(&pos, nb, dp, support, true);
+        let wl = generate(&pos, nb, dp, support, true);
+        let d = wl.dummies;
         assert!(!d.is_empty());
+        // Floor normals point up, side-wall normals inwards.
+        assert!(
+            (wl.normals[5][2] - 1.0).abs() < 1e-12,
+            "{:?}",
+            wl.normals[5]
+        );
         for (p, parent) in &d {
             assert!(*parent < nb);
             // Everything generated lies outside the tank interior (behind a wall) ...
@@ -249,7 +294,7 @@ mod tests {
         for i in 1..=19 {
             pos.push([i as f64 * dp, 0.0, dp]);
         }
-        let d = generate(&pos, nb, dp, 3.0 * dp * 0.99, true);
+        let d = generate(&pos, nb, dp, 3.0 * dp * 0.99, true).dummies;
         // Only the wall's open ends (where wet nodes reach past them) may get anything.
         let under = d
             .iter()
