@@ -39,6 +39,14 @@ fn bench_jacobi_vs_amg() {
     if env::<usize>("LINALG_BENCH_PLAIN") == Some(1) {
         amg_opts.smooth_prolongator = false;
     }
+    if let Some(k) = env::<usize>("LINALG_BENCH_POWER") {
+        amg_opts.power_iterations = k;
+    }
+    match env::<usize>("LINALG_BENCH_RESTRICT") {
+        Some(1) => amg_opts.restriction = isph::linalg::amg::Restriction::Tentative,
+        Some(2) => amg_opts.restriction = isph::linalg::amg::Restriction::PetrovGalerkin,
+        _ => {}
+    }
     let jacobi = env::<usize>("LINALG_BENCH_JACOBI").unwrap_or(1) != 0;
     let threads = rayon::current_num_threads();
     println!("threads {threads}, dim {dim}, amg {amg_opts:?}");
@@ -96,14 +104,34 @@ fn bench_jacobi_vs_amg() {
         let t = Instant::now();
         let st = bicgstab(a, &amg, &sys.b, &mut x, &opts, &mut ws);
         let tsol = t.elapsed().as_secs_f64();
+        if env::<usize>("LINALG_BENCH_GMRES") == Some(1) {
+            let mut x = vec![0.0; a.nrows()];
+            let st = gmres(a, &amg, &sys.b, &mut x, &opts, &mut ws);
+            println!("  amg-gmres iters {} {:?}", st.iterations, st.status);
+            // stationary V-cycle: x <- x + M(b - A x)
+            let n = a.nrows();
+            let (mut x, mut r, mut z) = (vec![0.0; n], sys.b.clone(), vec![0.0; n]);
+            let mut prev = vecops::norm2(&r);
+            let mut factors = vec![];
+            for _ in 0..12 {
+                amg.apply(&r, &mut z);
+                vecops::axpy(1.0, &z, &mut x);
+                a.residual(&sys.b, &x, &mut r);
+                let nr = vecops::norm2(&r);
+                factors.push(nr / prev);
+                prev = nr;
+            }
+            println!("  v-cycle residual factors {:.3?}", factors);
+        }
         let info = amg.info();
         println!(
-            "  amg:    setup {ts:.4}s solve {tsol:.3}s iters {} rel {:.2e} {:?} levels {:?} opc {:.2}",
+            "  amg:    setup {ts:.4}s solve {tsol:.3}s iters {} rel {:.2e} {:?} levels {:?} opc {:.2} rho {:.3?}",
             st.iterations,
             st.rel_residual,
             st.status,
             info.level_rows,
-            info.operator_complexity()
+            info.operator_complexity(),
+            info.level_rho
         );
     }
 }

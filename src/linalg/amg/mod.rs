@@ -47,6 +47,18 @@ pub enum RowScaling {
     Diagonal,
 }
 
+/// Restriction operator `R` in `A_c = R A P`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Restriction {
+    /// `R = Pᵀ` (Galerkin).
+    Transpose,
+    /// `R = Tᵀ`, the unsmoothed tentative prolongator transposed.
+    Tentative,
+    /// `R = ((I − ω D⁻¹Aᵀ) T)ᵀ`: the prolongator smoothed with `Aᵀ` (Sala & Tuminaro 2008,
+    /// Petrov–Galerkin SA for non-symmetric systems); equals `Pᵀ` for symmetric `A`.
+    PetrovGalerkin,
+}
+
 /// AMG parameters. Defaults were chosen by measurement on the PPE-like test matrix
 /// (see the crate's benchmark notes).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,15 +77,16 @@ pub struct AmgOptions {
     pub post_sweeps: usize,
     /// `true`: smoothed aggregation; `false`: plain (unsmoothed) aggregation, `P = T`.
     pub smooth_prolongator: bool,
-    /// Power iterations for ρ(D⁻¹A).
+    /// Arnoldi steps for the ρ(D⁻¹A) estimate (per level).
     pub power_iterations: usize,
     pub row_scaling: RowScaling,
+    pub restriction: Restriction,
 }
 
 impl Default for AmgOptions {
     fn default() -> Self {
         AmgOptions {
-            theta: 0.08,
+            theta: 0.05,
             max_coarse: 500,
             max_levels: 25,
             max_direct: 2000,
@@ -82,8 +95,9 @@ impl Default for AmgOptions {
             pre_sweeps: 1,
             post_sweeps: 1,
             smooth_prolongator: true,
-            power_iterations: 10,
+            power_iterations: 12,
             row_scaling: RowScaling::Sign,
+            restriction: Restriction::PetrovGalerkin,
         }
     }
 }
@@ -116,6 +130,8 @@ struct Scratch {
 pub struct AmgInfo {
     pub level_rows: Vec<usize>,
     pub level_nnz: Vec<usize>,
+    /// Estimated ρ(D⁻¹A) per level.
+    pub level_rho: Vec<f64>,
     /// Wall-clock setup time.
     pub setup_seconds: f64,
 }
@@ -195,26 +211,51 @@ impl AmgPreconditioner {
             Some(s) => a.row_scaled(s),
             None => a.clone(),
         };
+        let trace = std::env::var_os("ISPH_AMG_TRACE").is_some();
+        let mut tp = Instant::now();
+        let mut lap = |what: &str, l: usize| {
+            if trace {
+                eprintln!("amg setup L{l} {what}: {:.4}s", tp.elapsed().as_secs_f64());
+            }
+            tp = Instant::now();
+        };
+        lap("scale", 0);
         let mut levels = Vec::new();
         loop {
+            let lv = levels.len();
             let d = al.diag();
             let inv_diag: Vec<f64> = d.iter().map(|&v| safe_inv_or_zero(v)).collect();
             let rho = prolong::spectral_radius(&al, &inv_diag, opts.power_iterations);
+            lap("diag+rho", lv);
             let n = al.nrows();
             let last = n <= opts.max_coarse || levels.len() + 1 >= opts.max_levels.max(1);
             let mut next = None;
             if !last {
                 let s = strength::strength_graph(&al, &d, opts.theta);
+                lap("strength", lv);
                 let (agg, nagg) = aggregate::aggregate(&s);
+                lap("aggregate", lv);
                 if nagg > 0 && (nagg as f64) < 0.9 * n as f64 {
                     let t = prolong::tentative(&agg, nagg);
+                    let omega = 4.0 / (3.0 * rho);
                     let p = if opts.smooth_prolongator {
-                        prolong::smoothed(&al, &inv_diag, &t, &agg, 4.0 / (3.0 * rho))
+                        prolong::smoothed(&al, &inv_diag, &t, &agg, omega)
                     } else {
-                        t
+                        t.clone()
                     };
-                    let r = p.transpose();
-                    let ac = r.matmul(&al.matmul(&p)?)?;
+                    let r = match opts.restriction {
+                        _ if !opts.smooth_prolongator => p.transpose(),
+                        Restriction::Transpose => p.transpose(),
+                        Restriction::Tentative => t.transpose(),
+                        Restriction::PetrovGalerkin => {
+                            prolong::restriction_pg(&al, &inv_diag, &agg, nagg, omega)
+                        }
+                    };
+                    lap("P, R", lv);
+                    let ap = al.matmul(&p)?;
+                    lap("A P", lv);
+                    let ac = r.matmul(&ap)?;
+                    lap("R (A P)", lv);
                     next = Some((ac, p, r));
                 }
             }
@@ -263,6 +304,7 @@ impl AmgPreconditioner {
         let info = AmgInfo {
             level_rows: levels.iter().map(|l| l.a.nrows()).collect(),
             level_nnz: levels.iter().map(|l| l.a.nnz()).collect(),
+            level_rho: levels.iter().map(|l| l.rho).collect(),
             setup_seconds: t0.elapsed().as_secs_f64(),
         };
         Ok(AmgPreconditioner {

@@ -71,37 +71,126 @@ pub(crate) fn smoothed(
     .expect("smoothed prolongator")
 }
 
-/// Estimate of ρ(D⁻¹A) by `iters` power iterations from a fixed pseudo-random start
-/// (deterministic). Returns the last norm ratio ‖D⁻¹A x‖/‖x‖, which approaches ρ from below
-/// for near-normal matrices; a floor of 1e-12 keeps `ω` finite.
+/// Estimate of ρ(D⁻¹A): `iters` Lanczos steps on `D⁻¹A` treated as symmetric (it is close to
+/// symmetric for the PPE: unit diagonal, and neighbouring Laplacian rows have similar
+/// diagonals), largest |Ritz value| of the tridiagonal matrix. Lanczos on the symmetrically
+/// scaled `|D|^{-1/2} A |D|^{-1/2}` was tried and fails badly: with rows of size 1 next to
+/// rows of size 1e4 that matrix is far from symmetric. Deterministic start vector. Plain power iteration was
+/// measured to be off by ±30 % after 10 steps on the PPE-like matrix (clustered top of the
+/// spectrum), which made ω = 4/(3ρ) unsafe; full Arnoldi was accurate but its
+/// orthogonalisation cost as much as the rest of the level's setup. Falls back to the
+/// Gershgorin bound `max_i Σ_j |a_ij/a_ii|` if anything is non-finite.
 pub(crate) fn spectral_radius(a: &CsrMatrix, inv_diag: &[f64], iters: usize) -> f64 {
     let n = a.nrows();
     if n == 0 {
         return 1.0;
     }
-    let mut x: Vec<f64> = (0..n)
+    let gershgorin = || {
+        (0..n)
+            .map(|i| {
+                let (_, v) = a.row(i);
+                inv_diag[i].abs() * v.iter().map(|x| x.abs()).sum::<f64>()
+            })
+            .fold(0.0f64, f64::max)
+            .max(1e-12)
+    };
+    let k = iters.clamp(1, n);
+    let mut q: Vec<f64> = (0..n)
         .map(|i| {
-            let h = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 11;
+            let h = (i as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 11;
             (h as f64 / (1u64 << 53) as f64) - 0.3
         })
         .collect();
-    let mut y = vec![0.0; n];
-    let mut rho = 1.0;
-    let mut nx = vecops::norm2(&x);
-    for _ in 0..iters.max(1) {
-        if nx == 0.0 || !nx.is_finite() {
+    let nq = vecops::norm2(&q);
+    if nq == 0.0 || !nq.is_finite() {
+        return gershgorin();
+    }
+    vecops::scale(1.0 / nq, &mut q);
+    let mut q_old = vec![0.0; n];
+    let mut w = vec![0.0; n];
+    let (mut alpha, mut beta) = (Vec::with_capacity(k), Vec::with_capacity(k));
+    let mut b_prev = 0.0;
+    for _ in 0..k {
+        a.par_rows_into(&mut w, |i, c, v| inv_diag[i] * row_dot(c, v, &q));
+        let al = vecops::dot(&w, &q);
+        // w = w − α q − β q_old
+        vecops::axpbypz(-al, &q, -b_prev, &q_old, &mut w);
+        let b = vecops::norm2(&w);
+        if !al.is_finite() || !b.is_finite() {
+            return gershgorin();
+        }
+        alpha.push(al);
+        if b <= 1e-10 * al.abs().max(1e-300) {
             break;
         }
-        a.par_rows_into(&mut y, |i, c, v| inv_diag[i] * row_dot(c, v, &x));
-        let ny = vecops::norm2(&y);
-        rho = ny / nx;
-        std::mem::swap(&mut x, &mut y);
-        vecops::scale(1.0 / ny, &mut x);
-        nx = 1.0;
+        beta.push(b);
+        std::mem::swap(&mut q_old, &mut q);
+        vecops::scaled_copy(1.0 / b, &w, &mut q);
+        b_prev = b;
     }
-    if rho.is_finite() {
-        rho.max(1e-12)
+    let m = alpha.len();
+    let mut t = nalgebra::DMatrix::<f64>::zeros(m, m);
+    for i in 0..m {
+        t[(i, i)] = alpha[i];
+        if i + 1 < m {
+            t[(i, i + 1)] = beta[i];
+            t[(i + 1, i)] = beta[i];
+        }
+    }
+    let rho = t
+        .symmetric_eigenvalues()
+        .iter()
+        .map(|v| v.abs())
+        .fold(0.0f64, f64::max);
+    if rho.is_finite() && rho > 0.0 {
+        rho
     } else {
-        1.0
+        gershgorin()
     }
+}
+
+/// Petrov–Galerkin restriction `R = ((I − ω D⁻¹Aᵀ) T)ᵀ = Tᵀ (I − ω A D⁻¹)`, built row by
+/// row from the aggregates without forming `Aᵀ`: row k of R is
+/// `Σ_{i ∈ agg k} t_i (e_i − ω a_i,: D⁻¹)`.
+pub(crate) fn restriction_pg(
+    a: &CsrMatrix,
+    inv_diag: &[f64],
+    agg: &[u32],
+    nagg: usize,
+    omega: f64,
+) -> CsrMatrix {
+    // members of each aggregate (counting sort)
+    let mut ptr = vec![0usize; nagg + 1];
+    for &g in agg {
+        if g != NONE {
+            ptr[g as usize + 1] += 1;
+        }
+    }
+    for k in 0..nagg {
+        ptr[k + 1] += ptr[k];
+    }
+    let mut next = ptr.clone();
+    let mut members = vec![0u32; ptr[nagg]];
+    for (i, &g) in agg.iter().enumerate() {
+        if g != NONE {
+            members[next[g as usize]] = i as u32;
+            next[g as usize] += 1;
+        }
+    }
+    CsrMatrix::from_row_fn(nagg, a.nrows(), 256, |k, row| {
+        let mem = &members[ptr[k]..ptr[k + 1]];
+        let t = 1.0 / (mem.len().max(1) as f64).sqrt();
+        for &i in mem {
+            let i = i as usize;
+            row.push((i, t));
+            let (c, v) = a.row(i);
+            for (&j, &aij) in c.iter().zip(v) {
+                let w = -omega * t * aij * inv_diag[j as usize];
+                if w != 0.0 {
+                    row.push((j as usize, w));
+                }
+            }
+        }
+    })
+    .expect("Petrov-Galerkin restriction")
 }

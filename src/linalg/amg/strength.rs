@@ -1,7 +1,7 @@
 //! Strength of connection.
 //!
 //! Row-relative coupling `r_ij = |a_ij / a_ii|`; `i` and `j` are strongly connected when
-//! `max(r_ij, r_ji) ≥ θ`. For a symmetric M-matrix with comparable diagonals this is the
+//! `max(r_ij, r_ji) ≥ θ` (evaluated on the pattern of row i). For a symmetric M-matrix with comparable diagonals this is the
 //! classical SA measure `|a_ij| ≥ θ √(a_ii a_jj)` (Vaněk, Mandel & Brezina 1996). The
 //! row-relative form is invariant under row scaling — the PPE mixes Laplacian rows of size
 //! ~1/Δx² with O(1) identity and interpolation rows — and the max over both directions
@@ -22,13 +22,14 @@ pub(crate) fn strength_graph(a: &CsrMatrix, diag: &[f64], theta: f64) -> CsrMatr
     let active: Vec<bool> = (0..n)
         .map(|i| {
             let (c, v) = a.row(i);
-            diag[i].is_normal()
-                && diag[i].is_finite()
-                && c.iter().zip(v).any(|(&j, &x)| j as usize != i && x != 0.0)
+            diag[i].is_normal() && c.iter().zip(v).any(|(&j, &x)| j as usize != i && x != 0.0)
         })
         .collect();
-    // directed graph: j ∈ G_i if r_ij ≥ θ
-    let g = CsrMatrix::from_row_fn(n, n, 32, |i, row| {
+    // One parallel pass over the pattern of A: r_ji by binary search in row j. Couplings that
+    // exist only as a_ji (j → i) are not visited from row i; the graph is therefore symmetric
+    // in its weights but not necessarily in its pattern, which the aggregation tolerates
+    // (as pyamg's does). This avoids a sequential transpose of A.
+    CsrMatrix::from_row_fn(n, n, 32, |i, row| {
         if !active[i] {
             return;
         }
@@ -39,38 +40,16 @@ pub(crate) fn strength_graph(a: &CsrMatrix, diag: &[f64], theta: f64) -> CsrMatr
             if j == i || !active[j] {
                 continue;
             }
-            let r = aij.abs() * inv;
+            let rij = aij.abs() * inv;
+            let r = if rij >= theta {
+                rij
+            } else {
+                rij.max(a.get(j, i).abs() / diag[j].abs())
+            };
             if r >= theta && r > 0.0 && r.is_finite() {
                 row.push((j, r));
             }
         }
     })
-    .expect("directed strength graph");
-    let gt = g.transpose();
-    // S = G ∪ Gᵀ with the larger weight (both rows are sorted: merge)
-    CsrMatrix::from_row_fn(n, n, 64, |i, row| {
-        let (c1, v1) = g.row(i);
-        let (c2, v2) = gt.row(i);
-        let (mut p, mut q) = (0, 0);
-        while p < c1.len() || q < c2.len() {
-            let take1 = q >= c2.len() || (p < c1.len() && c1[p] <= c2[q]);
-            let take2 = p >= c1.len() || (q < c2.len() && c2[q] <= c1[p]);
-            match (take1, take2) {
-                (true, true) => {
-                    row.push((c1[p] as usize, v1[p].max(v2[q])));
-                    p += 1;
-                    q += 1;
-                }
-                (true, false) => {
-                    row.push((c1[p] as usize, v1[p]));
-                    p += 1;
-                }
-                _ => {
-                    row.push((c2[q] as usize, v2[q]));
-                    q += 1;
-                }
-            }
-        }
-    })
-    .expect("symmetric strength graph")
+    .expect("strength graph")
 }
