@@ -47,6 +47,9 @@ fn bench_jacobi_vs_amg() {
         Some(2) => amg_opts.restriction = isph::linalg::amg::Restriction::PetrovGalerkin,
         _ => {}
     }
+    if env::<usize>("LINALG_BENCH_FILTER") == Some(0) {
+        amg_opts.filter_prolongator = false;
+    }
     let jacobi = env::<usize>("LINALG_BENCH_JACOBI").unwrap_or(1) != 0;
     let threads = rayon::current_num_threads();
     println!("threads {threads}, dim {dim}, amg {amg_opts:?}");

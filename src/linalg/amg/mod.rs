@@ -81,6 +81,8 @@ pub struct AmgOptions {
     pub power_iterations: usize,
     pub row_scaling: RowScaling,
     pub restriction: Restriction,
+    /// Smooth P and R with the filtered matrix (strong entries only, weak ones lumped).
+    pub filter_prolongator: bool,
 }
 
 impl Default for AmgOptions {
@@ -98,6 +100,7 @@ impl Default for AmgOptions {
             power_iterations: 12,
             row_scaling: RowScaling::Sign,
             restriction: Restriction::PetrovGalerkin,
+            filter_prolongator: true,
         }
     }
 }
@@ -211,35 +214,32 @@ impl AmgPreconditioner {
             Some(s) => a.row_scaled(s),
             None => a.clone(),
         };
-        let trace = std::env::var_os("ISPH_AMG_TRACE").is_some();
-        let mut tp = Instant::now();
-        let mut lap = |what: &str, l: usize| {
-            if trace {
-                eprintln!("amg setup L{l} {what}: {:.4}s", tp.elapsed().as_secs_f64());
-            }
-            tp = Instant::now();
-        };
-        lap("scale", 0);
         let mut levels = Vec::new();
         loop {
-            let lv = levels.len();
             let d = al.diag();
             let inv_diag: Vec<f64> = d.iter().map(|&v| safe_inv_or_zero(v)).collect();
             let rho = prolong::spectral_radius(&al, &inv_diag, opts.power_iterations);
-            lap("diag+rho", lv);
             let n = al.nrows();
             let last = n <= opts.max_coarse || levels.len() + 1 >= opts.max_levels.max(1);
             let mut next = None;
             if !last {
                 let s = strength::strength_graph(&al, &d, opts.theta);
-                lap("strength", lv);
                 let (agg, nagg) = aggregate::aggregate(&s);
-                lap("aggregate", lv);
                 if nagg > 0 && (nagg as f64) < 0.9 * n as f64 {
                     let t = prolong::tentative(&agg, nagg);
                     let omega = 4.0 / (3.0 * rho);
+                    let inv_df: Vec<f64>;
+                    let (sm_inv, filter) = if opts.filter_prolongator {
+                        inv_df = prolong::filtered_diag(&al, &s)
+                            .iter()
+                            .map(|&v| safe_inv_or_zero(v))
+                            .collect();
+                        (&inv_df, Some(&s))
+                    } else {
+                        (&inv_diag, None)
+                    };
                     let p = if opts.smooth_prolongator {
-                        prolong::smoothed(&al, &inv_diag, &t, &agg, omega)
+                        prolong::smoothed(&al, sm_inv, &t, &agg, omega, filter)
                     } else {
                         t.clone()
                     };
@@ -248,14 +248,11 @@ impl AmgPreconditioner {
                         Restriction::Transpose => p.transpose(),
                         Restriction::Tentative => t.transpose(),
                         Restriction::PetrovGalerkin => {
-                            prolong::restriction_pg(&al, &inv_diag, &agg, nagg, omega)
+                            prolong::restriction_pg(&al, sm_inv, &agg, nagg, omega, filter)
                         }
                     };
-                    lap("P, R", lv);
                     let ap = al.matmul(&p)?;
-                    lap("A P", lv);
                     let ac = r.matmul(&ap)?;
-                    lap("R (A P)", lv);
                     next = Some((ac, p, r));
                 }
             }
@@ -284,37 +281,26 @@ impl AmgPreconditioner {
             opts.max_direct,
             opts.coarse_sweeps,
         );
-        let scratch = Scratch {
-            scaled_r: vec![0.0; if row_scale.is_some() { a.nrows() } else { 0 }],
-            levels: levels
-                .iter()
-                .map(|l| {
-                    let n = l.a.nrows();
-                    let nc = l.transfer.as_ref().map_or(0, |(p, _)| p.ncols());
-                    LevelScratch {
-                        t: vec![0.0; n],
-                        u: vec![0.0; n],
-                        bc: vec![0.0; nc],
-                        xc: vec![0.0; nc],
-                    }
-                })
-                .collect(),
-            dense: DVector::zeros(0),
-        };
         let info = AmgInfo {
             level_rows: levels.iter().map(|l| l.a.nrows()).collect(),
             level_nnz: levels.iter().map(|l| l.a.nnz()).collect(),
             level_rho: levels.iter().map(|l| l.rho).collect(),
             setup_seconds: t0.elapsed().as_secs_f64(),
         };
-        Ok(AmgPreconditioner {
+        let mut amg = AmgPreconditioner {
             levels,
             coarse,
             row_scale,
             opts: *opts,
-            scratch: Mutex::new(scratch),
+            scratch: Mutex::new(Scratch {
+                scaled_r: Vec::new(),
+                levels: Vec::new(),
+                dense: DVector::zeros(0),
+            }),
             info,
-        })
+        };
+        amg.scratch = Mutex::new(amg.new_scratch());
+        Ok(amg)
     }
 
     pub fn info(&self) -> &AmgInfo {

@@ -31,14 +31,49 @@ pub(crate) fn tentative(agg: &[u32], nagg: usize) -> CsrMatrix {
     .expect("tentative prolongator")
 }
 
-/// `P = T − ω D⁻¹ A T` computed row by row (T has one entry per row, so `(A T)_i` is a
+/// Calls `f(j, a_ij)` for the off-diagonal entries of row `i` of `a` that are in row `i` of
+/// the strength graph `s` (both rows sorted: merge walk).
+#[inline]
+fn for_each_strong(a: &CsrMatrix, s: &CsrMatrix, i: usize, mut f: impl FnMut(usize, f64)) {
+    let (ca, va) = a.row(i);
+    let (cs, _) = s.row(i);
+    let mut q = 0;
+    for (&j, &aij) in ca.iter().zip(va) {
+        while q < cs.len() && cs[q] < j {
+            q += 1;
+        }
+        if q < cs.len() && cs[q] == j {
+            f(j as usize, aij);
+        }
+    }
+}
+
+/// Diagonal of the filtered matrix `A_F`: strong off-diagonals kept, weak ones lumped onto
+/// the diagonal (`A_F 1 = A 1`, so constants stay in the near-null space).
+pub(crate) fn filtered_diag(a: &CsrMatrix, s: &CsrMatrix) -> Vec<f64> {
+    let mut d = vec![0.0; a.nrows()];
+    a.par_rows_into(&mut d, |i, _, v| {
+        let total: f64 = v.iter().sum();
+        let mut strong = 0.0;
+        for_each_strong(a, s, i, |_, aij| strong += aij);
+        total - strong
+    });
+    d
+}
+
+/// `P = (I − ω D⁻¹ A) T` computed row by row (T has one entry per row, so `(A T)_i` is a
 /// scatter of row `i` of A into aggregate slots). `inv_diag[i] = 0` leaves row i unsmoothed.
+/// With `filter = Some(S)` the filtered matrix `A_F` (strong entries of A, weak ones lumped,
+/// `inv_diag` = its inverse diagonal) is used instead of A, as in Vaněk, Mandel & Brezina
+/// (1996): P then only reaches strongly coupled aggregates, which keeps P, A·P and the
+/// coarse matrices sparse (3.5× fewer products per row in 3-D).
 pub(crate) fn smoothed(
     a: &CsrMatrix,
     inv_diag: &[f64],
     t: &CsrMatrix,
     agg: &[u32],
     omega: f64,
+    filter: Option<&CsrMatrix>,
 ) -> CsrMatrix {
     let tval = |j: usize| -> Option<(usize, f64)> {
         let (c, v) = t.row(j);
@@ -52,19 +87,31 @@ pub(crate) fn smoothed(
         .unwrap_or(0)
         + 1;
     CsrMatrix::from_row_fn(a.nrows(), t.ncols(), hint, |i, row| {
-        if agg[i] != NONE {
-            if let Some(e) = tval(i) {
-                row.push(e);
-            }
-        }
+        let own = if agg[i] != NONE { tval(i) } else { None };
         let s = -omega * inv_diag[i];
         if s == 0.0 {
+            row.extend(own);
             return;
         }
-        let (cols, vals) = a.row(i);
-        for (&j, &aij) in cols.iter().zip(vals) {
-            if let Some((c, tv)) = tval(j as usize) {
-                row.push((c, s * aij * tv));
+        match filter {
+            None => {
+                row.extend(own);
+                let (cols, vals) = a.row(i);
+                for (&j, &aij) in cols.iter().zip(vals) {
+                    if let Some((c, tv)) = tval(j as usize) {
+                        row.push((c, s * aij * tv));
+                    }
+                }
+            }
+            Some(sg) => {
+                if let Some((c, tv)) = own {
+                    row.push((c, (1.0 - omega) * tv));
+                }
+                for_each_strong(a, sg, i, |j, aij| {
+                    if let Some((c, tv)) = tval(j) {
+                        row.push((c, s * aij * tv));
+                    }
+                });
             }
         }
     })
@@ -152,12 +199,14 @@ pub(crate) fn spectral_radius(a: &CsrMatrix, inv_diag: &[f64], iters: usize) -> 
 /// Petrov–Galerkin restriction `R = ((I − ω D⁻¹Aᵀ) T)ᵀ = Tᵀ (I − ω A D⁻¹)`, built row by
 /// row from the aggregates without forming `Aᵀ`: row k of R is
 /// `Σ_{i ∈ agg k} t_i (e_i − ω a_i,: D⁻¹)`.
+/// With `filter = Some(S)`, `A_F` replaces A as in [`smoothed`].
 pub(crate) fn restriction_pg(
     a: &CsrMatrix,
     inv_diag: &[f64],
     agg: &[u32],
     nagg: usize,
     omega: f64,
+    filter: Option<&CsrMatrix>,
 ) -> CsrMatrix {
     // members of each aggregate (counting sort)
     let mut ptr = vec![0usize; nagg + 1];
@@ -182,12 +231,27 @@ pub(crate) fn restriction_pg(
         let t = 1.0 / (mem.len().max(1) as f64).sqrt();
         for &i in mem {
             let i = i as usize;
-            row.push((i, t));
-            let (c, v) = a.row(i);
-            for (&j, &aij) in c.iter().zip(v) {
-                let w = -omega * t * aij * inv_diag[j as usize];
-                if w != 0.0 {
-                    row.push((j as usize, w));
+            match filter {
+                None => {
+                    row.push((i, t));
+                    let (c, v) = a.row(i);
+                    for (&j, &aij) in c.iter().zip(v) {
+                        let w = -omega * t * aij * inv_diag[j as usize];
+                        if w != 0.0 {
+                            row.push((j as usize, w));
+                        }
+                    }
+                }
+                Some(sg) => {
+                    // (A_F D_F⁻¹)_{i,:}: diagonal d_F,i / d_F,i = 1 (or 0 if unsmoothed)
+                    let self_w = if inv_diag[i] != 0.0 { 1.0 - omega } else { 1.0 };
+                    row.push((i, t * self_w));
+                    for_each_strong(a, sg, i, |j, aij| {
+                        let w = -omega * t * aij * inv_diag[j];
+                        if w != 0.0 {
+                            row.push((j, w));
+                        }
+                    });
                 }
             }
         }
