@@ -226,6 +226,9 @@ pub fn sph_like(n_target: usize, opts: &PointCloudOptions) -> PointCloudSystem {
     PointCloudSystem { a, b, kinds }
 }
 
+/// Lattice neighbour search: calls the visitor with `(j, x_j − x)` for points near `x`.
+type NeighbourFn<'a> = dyn Fn([f64; 3], &mut dyn FnMut(usize, [f64; 3])) + 'a;
+
 /// Linear MLS weights at `x` from the non-wall points within 2h (Shepard if the moment
 /// matrix is singular, empty if there are no such points).
 fn mls_weights(
@@ -233,7 +236,7 @@ fn mls_weights(
     dim: usize,
     h: f64,
     kinds: &[RowKind],
-    neighbours: &dyn Fn([f64; 3], &mut dyn FnMut(usize, [f64; 3])),
+    neighbours: &NeighbourFn,
 ) -> Vec<(usize, f64)> {
     let mut pts: Vec<(usize, f64, [f64; 3])> = Vec::new();
     neighbours(x, &mut |j, d| {
@@ -292,11 +295,11 @@ mod tests {
         let mut y = vec![0.0; n];
         a.spmv(&ones, &mut y);
         let mut has_negative_psi = false;
-        for i in 0..n {
+        for (i, yi) in y.iter().enumerate() {
             match sys.kinds[i] {
-                RowKind::Laplacian => assert!(y[i].abs() < 1e-9 * a.get(i, i)),
+                RowKind::Laplacian => assert!(yi.abs() < 1e-9 * a.get(i, i)),
                 RowKind::Interpolation => {
-                    assert!(y[i].abs() < 1e-12 || a.row(i).0.len() == 1);
+                    assert!(yi.abs() < 1e-12 || a.row(i).0.len() == 1);
                     has_negative_psi |= a.row(i).1.iter().any(|&v| v > 0.0 && v < 1.0);
                 }
                 RowKind::Dirichlet => assert_eq!(a.row(i).0.len(), 1),

@@ -29,6 +29,7 @@ pub(crate) struct SmoothData<'a> {
     pub rho: f64,
 }
 
+#[allow(clippy::too_many_arguments)] // scratch buffers are passed explicitly (no allocation)
 /// `sweeps` smoothing steps on `A x = b`. `zero_guess`: `x` is taken as 0 on entry (its
 /// contents are ignored), which saves the first mat-vec. `t`, `u`: scratch of length n.
 pub(crate) fn smooth(

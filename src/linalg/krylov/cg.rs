@@ -47,7 +47,7 @@ where
             if it >= opts.max_iter {
                 break 'outer SolveStatus::MaxIterations;
             }
-            if !(rz > 0.0) {
+            if rz.is_nan() || rz <= 0.0 {
                 break 'outer if rz.is_finite() {
                     SolveStatus::Breakdown
                 } else {
@@ -56,7 +56,7 @@ where
             }
             a.apply(p, q);
             let pq = vecops::dot(p, q);
-            if !(pq > 0.0) || !pq.is_finite() {
+            if pq.is_nan() || pq <= 0.0 || !pq.is_finite() {
                 break 'outer if pq.is_finite() {
                     SolveStatus::Breakdown
                 } else {
