@@ -1,7 +1,20 @@
 //! Jacobi- vs AMG-preconditioned BiCGSTAB on the PPE-like point-cloud matrix.
 //! Run with `cargo test --release --test linalg_bench -- --ignored --nocapture`.
 //! Environment: `LINALG_BENCH_SIZES` (default "20000,80000,320000"), `LINALG_BENCH_DIM` (2),
-//! `LINALG_BENCH_THETA`, `LINALG_BENCH_JACOBI` (0 to skip Jacobi).
+//! `LINALG_BENCH_THETA`, `LINALG_BENCH_JACOBI` (0 to skip Jacobi); more knobs below.
+//!
+//! Results 2026-12-14, 2 cores (AMD EPYC, `nproc` = 2) shared with other builds
+//! (load average ≈ 13, so wall times are inflated several-fold; iteration counts are not),
+//! `cargo test` profile (opt-level 2), BiCGSTAB tol 1e-5, zero initial guess, default
+//! `AmgOptions` (θ = 0.05, filtered SA, Petrov–Galerkin R, Jacobi ω = 4/(3ρ), 1+1 sweeps):
+//!
+//! | case | n | Jacobi iters | Jacobi solve | AMG iters | AMG setup | AMG solve | levels |
+//! |---|---|---|---|---|---|---|---|
+//! | 2-D | 19 881 | 380 | 0.90 s | 5 | 0.33 s | 0.15 s | 19881, 2107, 242 |
+//! | 2-D | 80 089 | 565 | 14.8 s | 6 | 0.72 s | 0.14 s | 80089, 8593, 956, 109 |
+//! | 2-D | 320 356 | 1076 | 76.5 s | 7 | 2.27 s | 0.41 s | 320356, 34859, 3831, 421 |
+//! | 3-D | 19 683 | 65 | 0.25 s | 7 | 0.61 s | 0.33 s | 19683, 1367, 126 |
+//! | 3-D | 79 507 | 95 | 3.50 s | 10 | 1.87 s | 0.36 s | 79507, 6527, 664, 46 |
 
 use isph::linalg::testmat::{self, sph_like, PointCloudOptions};
 use isph::linalg::*;

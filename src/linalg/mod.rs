@@ -30,7 +30,7 @@ pub mod testmat;
 mod traits;
 pub mod vecops;
 
-pub use amg::{AmgOptions, AmgPreconditioner, Smoother};
+pub use amg::{AmgInfo, AmgOptions, AmgPreconditioner, Restriction, RowScaling, Smoother};
 pub use csr::CsrMatrix;
 pub use jacobi::JacobiPreconditioner;
 pub use krylov::{bicgstab, cg, gmres, KrylovWorkspace, SolveStats, SolveStatus, SolverOptions};

@@ -3,12 +3,18 @@
 //! Computing 56), used as a preconditioner for BiCGSTAB.
 //!
 //! Setup per level: strength graph ([`strength`]) → greedy aggregation ([`aggregate`]) →
-//! tentative prolongator `T` → smoothed `P = (I − ω D⁻¹A) T`, `ω = 4/(3ρ(D⁻¹A))`
-//! ([`prolong`]) → Galerkin coarse matrix `A_c = Pᵀ A P`. The PPE matrix is non-symmetric
-//! but close to a symmetric M-matrix, so the restriction is `R = Pᵀ` (stored explicitly so
-//! restriction is a row-parallel SpMV); a Petrov–Galerkin `R` built from `Aᵀ` would double
-//! the setup for little gain on near-symmetric rows. Coarsening stops at
-//! [`AmgOptions::max_coarse`] unknowns (dense LU there) or when it stalls.
+//! tentative prolongator `T` → smoothed `P = (I − ω D_F⁻¹ A_F) T`, `ω = 4/(3ρ(D⁻¹A))`, with
+//! the filtered matrix `A_F` (strong entries only, weak ones lumped on the diagonal)
+//! ([`prolong`]) → coarse matrix `A_c = R A P` (row-parallel sparse products). Coarsening
+//! stops at [`AmgOptions::max_coarse`] unknowns (dense LU there) or when it stalls.
+//!
+//! **Restriction.** The default is Petrov–Galerkin, `R = ((I − ω D_F⁻¹ A_Fᵀ) T)ᵀ`
+//! (Sala & Tuminaro 2008), which equals `Pᵀ` for symmetric A. The plain Galerkin choice
+//! `R = Pᵀ` was measured first: with the non-symmetric interpolation (wall) rows the
+//! stationary V-cycle *diverged* (residual growth ×2.5 per cycle at 80k, ×8 at 320k; the
+//! growing mode sat on the wall rows) and BiCGSTAB counts grew 6 → 19 from 20k to 320k. The
+//! Petrov–Galerkin R fixes this (5–6 iterations, flat) and is built row by row from the
+//! aggregates without forming `Aᵀ`. `Restriction::Transpose` remains available.
 //!
 //! Rows are first rescaled ([`RowScaling`]) so that all diagonals are positive: the raw PPE
 //! has negative Laplacian diagonals next to +1 identity/interpolation rows, and a Galerkin
@@ -60,7 +66,9 @@ pub enum Restriction {
 }
 
 /// AMG parameters. Defaults were chosen by measurement on the PPE-like test matrix
-/// (see the crate's benchmark notes).
+/// (`tests/linalg_bench.rs`, numbers in its header): θ = 0.05 gave 5/6/6 BiCGSTAB iterations
+/// at 20k/80k/320k (θ = 0.02: 6/7/9, θ = 0.08: 6/9/19 with `R = Pᵀ`); θ is row-relative
+/// (`|a_ij/a_ii|`), so for a 2-D SPH row of ~20 neighbours 0.05 keeps the 8 nearest.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AmgOptions {
     /// Strength threshold θ in `|a_ij a_ji| ≥ θ² |a_ii a_jj|`.

@@ -1,13 +1,15 @@
 //! Strength of connection.
 //!
-//! Row-relative coupling `r_ij = |a_ij / a_ii|`; `i` and `j` are strongly connected when
-//! `max(r_ij, r_ji) ≥ θ` (evaluated on the pattern of row i). For a symmetric M-matrix with comparable diagonals this is the
-//! classical SA measure `|a_ij| ≥ θ √(a_ii a_jj)` (Vaněk, Mandel & Brezina 1996). The
-//! row-relative form is invariant under row scaling — the PPE mixes Laplacian rows of size
-//! ~1/Δx² with O(1) identity and interpolation rows — and the max over both directions
-//! makes the graph symmetric and keeps one-sided couplings: an interpolation row
-//! `x_b − Σ ψ_bj x_j = 0` often references fluid unknowns that do not reference `b`, and
-//! `b` must still join their aggregate so that the prolongator reproduces constants at `b`.
+//! Row-relative coupling `r_ij = |a_ij / a_ii|`; `j` is a strong neighbour of `i` when
+//! `max(r_ij, r_ji) ≥ θ`, evaluated on the pattern of row `i`. For a symmetric M-matrix
+//! with comparable diagonals this is the classical SA measure `|a_ij| ≥ θ √(a_ii a_jj)`
+//! (Vaněk, Mandel & Brezina 1996). The row-relative form is invariant under row scaling —
+//! the PPE mixes Laplacian rows of size ~1/Δx² with O(1) identity and interpolation rows,
+//! and the symmetric measure then depends on the absolute scale. Taking the max of both
+//! directions keeps one-sided couplings: an interpolation row `x_b − Σ ψ_bj x_j = 0`
+//! references fluid unknowns with weights the fluid rows do not mirror, and `b` must join
+//! their aggregate so that the prolongator reproduces constants at `b` (requiring both
+//! directions to be strong left the outer wall layer isolated, and counts grew to ~50).
 //!
 //! Rows without off-diagonal entries (identity/Dirichlet rows) and zero-diagonal rows do not
 //! take part: they have no strong neighbours, stay out of the coarse space, and the
@@ -15,8 +17,7 @@
 
 use crate::linalg::CsrMatrix;
 
-/// The symmetric strength graph as a CSR matrix whose values are `max(r_ij, r_ji)`
-/// (diagonal excluded).
+/// The strength graph as a CSR matrix whose values are `max(r_ij, r_ji)` (diagonal excluded).
 pub(crate) fn strength_graph(a: &CsrMatrix, diag: &[f64], theta: f64) -> CsrMatrix {
     let n = a.nrows();
     let active: Vec<bool> = (0..n)
