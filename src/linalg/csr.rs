@@ -131,7 +131,10 @@ impl CsrMatrix {
             |buf, i, cols, vals| {
                 buf.clear();
                 fill(i, buf);
-                buf.sort_unstable_by_key(|e| e.0);
+                // rows pushed in column order (common) skip the sort
+                if !buf.windows(2).all(|w| w[0].0 < w[1].0) {
+                    buf.sort_unstable_by_key(|e| e.0);
+                }
                 let mut last = usize::MAX;
                 for &(c, v) in buf.iter() {
                     if c >= ncols {
