@@ -1,7 +1,20 @@
 //! Jacobi- vs AMG-preconditioned BiCGSTAB on the PPE-like point-cloud matrix.
 //! Run with `cargo test --release --test linalg_bench -- --ignored --nocapture`.
 //! Environment: `LINALG_BENCH_SIZES` (default "20000,80000,320000"), `LINALG_BENCH_DIM` (2),
-//! `LINALG_BENCH_THETA`, `LINALG_BENCH_JACOBI` (0 to skip Jacobi).
+//! `LINALG_BENCH_THETA`, `LINALG_BENCH_JACOBI` (0 to skip Jacobi); more knobs below.
+//!
+//! Results 2026-12-14, 2 cores (AMD EPYC, `nproc` = 2) shared with other builds
+//! (load average ≈ 13, so wall times are inflated several-fold; iteration counts are not),
+//! `cargo test` profile (opt-level 2), BiCGSTAB tol 1e-5, zero initial guess, default
+//! `AmgOptions` (θ = 0.05, filtered SA, Petrov–Galerkin R, Jacobi ω = 4/(3ρ), 1+1 sweeps):
+//!
+//! | case | n | Jacobi iters | Jacobi solve | AMG iters | AMG setup | AMG solve | levels |
+//! |---|---|---|---|---|---|---|---|
+//! | 2-D | 19 881 | 380 | 0.90 s | 5 | 0.33 s | 0.15 s | 19881, 2107, 242 |
+//! | 2-D | 80 089 | 565 | 14.8 s | 6 | 0.72 s | 0.14 s | 80089, 8593, 956, 109 |
+//! | 2-D | 320 356 | 1076 | 76.5 s | 7 | 2.27 s | 0.41 s | 320356, 34859, 3831, 421 |
+//! | 3-D | 19 683 | 65 | 0.25 s | 7 | 0.61 s | 0.33 s | 19683, 1367, 126 |
+//! | 3-D | 79 507 | 95 | 3.50 s | 10 | 1.87 s | 0.36 s | 79507, 6527, 664, 46 |
 
 use isph::linalg::testmat::{self, sph_like, PointCloudOptions};
 use isph::linalg::*;
@@ -38,6 +51,17 @@ fn bench_jacobi_vs_amg() {
     }
     if env::<usize>("LINALG_BENCH_PLAIN") == Some(1) {
         amg_opts.smooth_prolongator = false;
+    }
+    if let Some(k) = env::<usize>("LINALG_BENCH_POWER") {
+        amg_opts.power_iterations = k;
+    }
+    match env::<usize>("LINALG_BENCH_RESTRICT") {
+        Some(1) => amg_opts.restriction = isph::linalg::amg::Restriction::Tentative,
+        Some(2) => amg_opts.restriction = isph::linalg::amg::Restriction::PetrovGalerkin,
+        _ => {}
+    }
+    if env::<usize>("LINALG_BENCH_FILTER") == Some(0) {
+        amg_opts.filter_prolongator = false;
     }
     let jacobi = env::<usize>("LINALG_BENCH_JACOBI").unwrap_or(1) != 0;
     let threads = rayon::current_num_threads();
@@ -96,14 +120,34 @@ fn bench_jacobi_vs_amg() {
         let t = Instant::now();
         let st = bicgstab(a, &amg, &sys.b, &mut x, &opts, &mut ws);
         let tsol = t.elapsed().as_secs_f64();
+        if env::<usize>("LINALG_BENCH_GMRES") == Some(1) {
+            let mut x = vec![0.0; a.nrows()];
+            let st = gmres(a, &amg, &sys.b, &mut x, &opts, &mut ws);
+            println!("  amg-gmres iters {} {:?}", st.iterations, st.status);
+            // stationary V-cycle: x <- x + M(b - A x)
+            let n = a.nrows();
+            let (mut x, mut r, mut z) = (vec![0.0; n], sys.b.clone(), vec![0.0; n]);
+            let mut prev = vecops::norm2(&r);
+            let mut factors = vec![];
+            for _ in 0..12 {
+                amg.apply(&r, &mut z);
+                vecops::axpy(1.0, &z, &mut x);
+                a.residual(&sys.b, &x, &mut r);
+                let nr = vecops::norm2(&r);
+                factors.push(nr / prev);
+                prev = nr;
+            }
+            println!("  v-cycle residual factors {:.3?}", factors);
+        }
         let info = amg.info();
         println!(
-            "  amg:    setup {ts:.4}s solve {tsol:.3}s iters {} rel {:.2e} {:?} levels {:?} opc {:.2}",
+            "  amg:    setup {ts:.4}s solve {tsol:.3}s iters {} rel {:.2e} {:?} levels {:?} opc {:.2} rho {:.3?}",
             st.iterations,
             st.rel_residual,
             st.status,
             info.level_rows,
-            info.operator_complexity()
+            info.operator_complexity(),
+            info.level_rho
         );
     }
 }
