@@ -115,28 +115,69 @@ pub fn plot_front(
     dp: f64,
     tmax: f64,
 ) -> Result<(f64, f64, usize), String> {
-    let sim = front::front_series(data, 0, 0.03).map_err(|e| e.to_string())?;
     let exp = front::parse_experiment(&String::from_utf8_lossy(EXPERIMENT));
-    let (maxe, rms, n) = front::front_errors(&sim, &exp, tmax, 4.0);
+    front_report(data, &exp, png, &format!("ISPH, dp = {dp}"), tmax)
+}
+
+/// Front of the Part files in `data` against `exp` (t ≤ `tmax`, x ≤ 4 m), plotted to `png`.
+pub fn front_report(
+    data: &Path,
+    exp: &[(f64, f64)],
+    png: &Path,
+    label: &str,
+    tmax: f64,
+) -> Result<(f64, f64, usize), String> {
+    let sim = front::front_series(data, 0, 0.03).map_err(|e| e.to_string())?;
+    let (maxe, rms, n) = front::front_errors(&sim, exp, tmax, 4.0);
+    let tend = sim.last().map(|p| p.0).unwrap_or(tmax);
     plot::line_chart_png(
         png,
-        &format!("CaseDambreakVal2D, ISPH dp = {dp}: surge front"),
+        &format!("CaseDambreakVal2D, {label}: surge front"),
         "t [s]",
         "front x [m]",
         &[
             Series {
-                label: format!("isph (ISPH, dp = {dp})"),
+                label: format!("isph ({label})"),
                 points: sim.into_iter().filter(|p| p.1.is_finite()).collect(),
                 style: Style::Line,
                 color: (20, 90, 200),
             },
             Series {
                 label: "Koshizuka & Oka (1996)".into(),
-                points: exp.into_iter().filter(|p| p.0 <= tmax).collect(),
+                points: exp.iter().copied().filter(|p| p.0 <= tend).collect(),
                 style: Style::Points,
                 color: (200, 40, 30),
             },
         ],
     )?;
     Ok((maxe, rms, n))
+}
+
+/// `isph front DATA_DIR EXPERIMENT TMAX [PNG]`: surge-front errors of a dam-break run.
+pub fn front_main(argv: &[String]) -> i32 {
+    let [data, exp, tmax, rest @ ..] = argv else {
+        eprintln!("Usage: isph front <data dir> <experiment file> <tmax> [plot.png]");
+        return 2;
+    };
+    let Ok(tmax) = tmax.parse::<f64>() else {
+        eprintln!("*** Exception: tmax: a number was expected, found {tmax:?}");
+        return 1;
+    };
+    let data = Path::new(data);
+    let png = rest
+        .first()
+        .map(PathBuf::from)
+        .unwrap_or_else(|| data.join("front.png"));
+    let result = front::read_experiment(Path::new(exp))
+        .and_then(|e| front_report(data, &e, &png, "ISPH", tmax));
+    match result {
+        Ok((maxe, rms, n)) => {
+            println!("front vs experiment (t <= {tmax} s, {n} points): max error {maxe:.4} m, RMS {rms:.4} m; plot {}", png.display());
+            0
+        }
+        Err(e) => {
+            eprintln!("*** Exception: {e}");
+            1
+        }
+    }
 }

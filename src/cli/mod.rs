@@ -67,6 +67,11 @@ enum Cmd {
         #[arg(allow_hyphen_values = true, trailing_var_arg = true)]
         args: Vec<String>,
     },
+    /// Surge-front errors of a dam-break run against an experiment file: DATA EXP TMAX [PNG]
+    Front {
+        #[arg(allow_hyphen_values = true, trailing_var_arg = true)]
+        args: Vec<String>,
+    },
     /// Print the item tree of any JBinaryData file (.bi4/.ibi4/.obi4)
     Info { file: std::path::PathBuf },
     /// Create links named like the DualSPHysics binaries in DIR (use it as dirbin)
@@ -95,6 +100,7 @@ pub fn main() -> i32 {
     match cli.cmd {
         None => demo::main(&[]),
         Some(Cmd::Demo { args }) => demo::main(&args),
+        Some(Cmd::Front { args }) => demo::front_main(&args),
         Some(Cmd::Gencase { args }) => dispatch("gencase", &args),
         Some(Cmd::Run { args }) => dispatch("run", &args),
         Some(Cmd::Partvtk { args }) => dispatch("partvtk", &args),

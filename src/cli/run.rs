@@ -119,7 +119,7 @@ fn install_ctrlc() {
 
 pub enum Parsed {
     Help,
-    Run(RunConfig, Option<usize>),
+    Run(Box<RunConfig>, Option<usize>),
 }
 
 fn num(o: &Opt, i: usize) -> Result<f64, String> {
@@ -275,7 +275,7 @@ pub fn parse(argv: &[String]) -> Result<Parsed, String> {
     cfg.case = case;
     cfg.dirout = dirout.unwrap_or_else(|| PathBuf::from("."));
     cfg.command_line = argv.join(" ");
-    Ok(Parsed::Run(cfg, threads))
+    Ok(Parsed::Run(Box::new(cfg), threads))
 }
 
 #[cfg(test)]

@@ -319,7 +319,9 @@ impl CpuIsph {
         let pos = &self.pos_star;
         let nl = &self.nl;
         let this = &*self;
-        let results: Vec<(f64, Sym3, bool, [f64; 3], [f64; 3], f64)> = (nb..n)
+        // (D, L, corrected, a_visc, S, τ) per fluid particle.
+        type SweepRow = (f64, Sym3, bool, [f64; 3], [f64; 3], f64);
+        let results: Vec<SweepRow> = (nb..n)
             .into_par_iter()
             .map(|i| {
                 let mut d = 0.0;
@@ -580,7 +582,9 @@ impl CpuIsph {
         }
         self.ws = ws;
         self.p.press = x;
-        if !stats.converged && !(stats.rel_residual < 1e3 * self.opts.tol) {
+        // A solve that stalls just above tol (within 1e3×) is accepted and logged in RunSteps.
+        let usable = stats.rel_residual < 1e3 * self.opts.tol;
+        if !stats.converged && !usable {
             return Err(StepError::PpeDiverged {
                 res: stats.rel_residual,
                 iters: stats.iterations,
@@ -683,8 +687,8 @@ impl CpuIsph {
             if wall != usize::MAX {
                 avg = clamp_towards_wall(&avg, &self.wall_vel[wall], &self.p.wall_normal[wall]);
             }
-            for a in 0..3 {
-                self.p.pos[i][a] += dt * avg[a];
+            for (r, v) in self.p.pos[i].iter_mut().zip(avg) {
+                *r += dt * v;
             }
             self.p.vel[i] = u;
         }
@@ -726,26 +730,16 @@ impl CpuIsph {
             return Vec::new();
         }
         let mut gone = Vec::new();
-        let mut keep = vec![true; self.p.len()];
-        for i in nb..self.p.len() {
-            if out_of(&self.p.pos[i]) {
-                keep[i] = false;
-                gone.push((self.p.idp[i], self.p.pos[i], self.p.vel[i]));
-            }
-        }
-        let p = &mut self.p;
-        let mut it = keep.iter();
-        p.pos.retain(|_| *it.next().unwrap_or(&true));
-        let mut it = keep.iter();
-        p.vel.retain(|_| *it.next().unwrap_or(&true));
-        let mut it = keep.iter();
-        p.press.retain(|_| *it.next().unwrap_or(&true));
-        let mut it = keep.iter();
-        p.idp.retain(|_| *it.next().unwrap_or(&true));
-        let mut it = keep.iter();
-        p.block.retain(|_| *it.next().unwrap_or(&true));
-        let mut it = keep.iter();
-        p.excluded.retain(|_| *it.next().unwrap_or(&true));
+        let keep: Vec<bool> = (0..self.p.len())
+            .map(|i| {
+                let out = i >= nb && out_of(&self.p.pos[i]);
+                if out {
+                    gone.push((self.p.idp[i], self.p.pos[i], self.p.vel[i]));
+                }
+                !out
+            })
+            .collect();
+        self.p.retain(&keep);
         gone
     }
 

@@ -613,7 +613,7 @@ fn restart_from(solver: &mut CpuIsph, pb: &PartBegin) -> Result<(), RunError> {
     }
     let p = &mut solver.p;
     let mut keep = vec![true; p.len()];
-    for i in 0..p.len() {
+    for (i, kept) in keep.iter_mut().enumerate() {
         if i >= p.n_case_bound && i < p.n_bound {
             continue; // generated dummies stay where they are
         }
@@ -626,7 +626,7 @@ fn restart_from(solver: &mut CpuIsph, pb: &PartBegin) -> Result<(), RunError> {
                     p.press[i] = pr[k] as f64;
                 }
             }
-            None if i >= p.n_bound => keep[i] = false,
+            None if i >= p.n_bound => *kept = false,
             None => {
                 return Err(RunError::Unsupported(format!(
                     "{}: boundary particle Idp {} is missing",
@@ -636,16 +636,7 @@ fn restart_from(solver: &mut CpuIsph, pb: &PartBegin) -> Result<(), RunError> {
             }
         }
     }
-    fn retain_vec<T>(v: &mut Vec<T>, keep: &[bool]) {
-        let mut it = keep.iter();
-        v.retain(|_| *it.next().unwrap_or(&true));
-    }
-    retain_vec(&mut p.pos, &keep);
-    retain_vec(&mut p.vel, &keep);
-    retain_vec(&mut p.press, &keep);
-    retain_vec(&mut p.idp, &keep);
-    retain_vec(&mut p.block, &keep);
-    retain_vec(&mut p.excluded, &keep);
+    p.retain(&keep);
     solver.time = part.values.time_step;
     solver.nstep = part.values.step as u64;
     Ok(())

@@ -239,10 +239,10 @@ mod tests {
             let g = CellGrid::build(&pos, r, dim2);
             let nl = g.neighbours(&pos, r);
             let bf = brute(&pos, r);
-            for i in 0..pos.len() {
+            for (i, want) in bf.iter().enumerate() {
                 let mut got = nl.of(i).to_vec();
                 got.sort();
-                assert_eq!(got, bf[i], "particle {i} dim2={dim2}");
+                assert_eq!(&got, want, "particle {i} dim2={dim2}");
             }
         }
     }

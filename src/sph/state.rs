@@ -83,6 +83,22 @@ impl Particles {
         }
     }
 
+    /// Keeps the particles whose `keep` flag is set (exclusions, restarts); `keep` covers all
+    /// particles and must not drop boundary ones, whose index ranges define their role.
+    pub fn retain(&mut self, keep: &[bool]) {
+        fn filter<T>(v: &mut Vec<T>, keep: &[bool]) {
+            let mut it = keep.iter();
+            v.retain(|_| *it.next().unwrap_or(&true));
+        }
+        debug_assert!(keep[..self.n_bound].iter().all(|k| *k));
+        filter(&mut self.pos, keep);
+        filter(&mut self.vel, keep);
+        filter(&mut self.press, keep);
+        filter(&mut self.idp, keep);
+        filter(&mut self.block, keep);
+        filter(&mut self.excluded, keep);
+    }
+
     pub fn len(&self) -> usize {
         self.pos.len()
     }
