@@ -75,6 +75,62 @@ pub struct PartHead {
 }
 
 impl PartHead {
+    /// Builds the run header from the values shared with the Part files, so both files carry
+    /// identical constants (PartVTK may take `B`/`Gamma`/`RhopZero` from either; formats.md
+    /// §5.1). Date and RunCode should be the real ones (Part_Head ignores `-nortimes`).
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_run(
+        h: &super::run_header::RunHeader,
+        first_part: u32,
+        visco_type: u32,
+        visco_value: f32,
+        visco_bound_factor: f32,
+        gravity: [f32; 3],
+        mk_blocks: Vec<HeadMkBlock>,
+    ) -> PartHead {
+        PartHead {
+            fmt_version: HEAD_FMT_VERSION,
+            app_name: h.app_name.clone(),
+            date: h.date.clone(),
+            run_code: h.run_code.clone(),
+            case_name: h.case_name.clone(),
+            data2d: h.data2d,
+            data2d_posy: h.data2d_posy.unwrap_or(0.0),
+            npiece: h.npiece,
+            first_part,
+            case_pos_min: h.case_pos_min,
+            case_pos_max: h.case_pos_max,
+            np_dynamic: h.np_dynamic.unwrap_or(false),
+            reuse_ids: h.reuse_ids.unwrap_or(false),
+            map_pos_min: h.map_pos_min,
+            map_pos_max: h.map_pos_max,
+            peri_mode: h.peri_mode,
+            peri_xinc: h.peri_xinc,
+            peri_yinc: h.peri_yinc,
+            peri_zinc: h.peri_zinc,
+            visco_type,
+            visco_value,
+            visco_bound_factor,
+            symmetry: h.symmetry.unwrap_or(false),
+            splitting: h.splitting.unwrap_or(false),
+            dp: h.dp,
+            h: h.h,
+            b: h.b,
+            gamma: h.gamma,
+            rhop_zero: h.rhop0,
+            mass_bound: h.mass_bound,
+            mass_fluid: h.mass_fluid,
+            gravity,
+            case_np: h.case_np,
+            case_nfixed: h.case_nfixed,
+            case_nmoving: h.case_nmoving,
+            case_nfloat: h.case_nfloat,
+            case_nfluid: h.case_nfluid,
+            extra: Vec::new(),
+            mk_blocks,
+        }
+    }
+
     pub fn read(path: &Path) -> Result<PartHead> {
         let f = JbdFile::read_plain(path, Some(HEAD_CODE))?;
         Self::from_root(&f.root, &display_name(path))
@@ -243,6 +299,24 @@ mod tests {
             );
         }
         let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn head_from_run_matches_real_file() {
+        let d = shared_dir().join("fixtures/dsph54_dambreak2d/output/data");
+        let real = PartHead::read(&d.join(HEAD_FILE)).unwrap();
+        // PartInfo carries the real RunCode/Date, like Part_Head.
+        let info = crate::io::partinfo::PartInfo::read(&d.join("PartInfo.ibi4")).unwrap();
+        let built = PartHead::from_run(
+            &info.header,
+            0,
+            real.visco_type,
+            real.visco_value,
+            real.visco_bound_factor,
+            real.gravity,
+            real.mk_blocks.clone(),
+        );
+        assert_eq!(built, real);
     }
 
     #[test]

@@ -4,7 +4,7 @@
 //! (flags, types, counts) and summarises arrays by min/max instead of printing them.
 
 use super::error::Result;
-use super::jbd::{display_name, ArrayData, Item, JbdFile};
+use super::jbd::{display_name, ArrayData, Item, JbdFile, TypeCode};
 use std::fmt::Write;
 use std::path::Path;
 
@@ -70,17 +70,34 @@ fn describe_item(it: &Item, depth: usize, s: &mut String) {
     }
 }
 
+/// ` min=.. max=..` over all elements; per component `(x, y, z)` for triples.
 fn range(d: &ArrayData) -> String {
     let c = d.components_f64();
+    let ncomp = if matches!(
+        d.type_code(),
+        TypeCode::Int3 | TypeCode::UInt3 | TypeCode::Float3 | TypeCode::Double3
+    ) {
+        3
+    } else {
+        1
+    };
     if c.is_empty() {
         return String::new();
     }
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for x in c {
-        lo = lo.min(x);
-        hi = hi.max(x);
+    let mut lo = vec![f64::INFINITY; ncomp];
+    let mut hi = vec![f64::NEG_INFINITY; ncomp];
+    for (k, x) in c.iter().enumerate() {
+        lo[k % ncomp] = lo[k % ncomp].min(*x);
+        hi[k % ncomp] = hi[k % ncomp].max(*x);
     }
-    format!(" min={lo} max={hi}")
+    let show = |v: &[f64]| {
+        if v.len() == 1 {
+            v[0].to_string()
+        } else {
+            format!("({}, {}, {})", v[0], v[1], v[2])
+        }
+    };
+    format!(" min={} max={}", show(&lo), show(&hi))
 }
 
 #[cfg(test)]
@@ -97,6 +114,18 @@ mod tests {
             s.contains("arr Rhop") && s.contains("min=1000 max=1000.5"),
             "{s}"
         );
+    }
+
+    #[test]
+    fn describes_triples_per_component_and_appended_items() {
+        let s = describe(&shared_dir().join("spec/examples/PartOut_000.obi4")).unwrap();
+        assert!(s.contains("1 appended item"), "{s}");
+        assert!(s.contains("ITEM \"PART_0002\" hide"), "{s}");
+        assert!(
+            s.contains("arr Vel") && s.contains("min=(0.30000001192092896, 0, 0)"),
+            "{s}"
+        );
+        assert!(describe(&shared_dir().join("no/such/file.bi4")).is_err());
     }
 
     /// Debugging aid: `ISPH_DUMP=file cargo test dump_env_file -- --ignored --nocapture`.

@@ -75,6 +75,36 @@ pub struct PartOut {
 }
 
 impl PartOutHeader {
+    /// The PartOut root for file `block` of a run described by `h` (RunCode/Date as in the
+    /// Part files, i.e. subject to `-nortimes`).
+    pub fn from_run(
+        h: &super::run_header::RunHeader,
+        block: u32,
+        rhop_min: f32,
+        rhop_max: f32,
+    ) -> Self {
+        PartOutHeader {
+            piece: h.piece,
+            npiece: h.npiece,
+            run_code: h.run_code.clone(),
+            date: h.date.clone(),
+            app_name: h.app_name.clone(),
+            data2d: h.data2d,
+            fmt_version: PARTOUT_FMT_VERSION,
+            block,
+            map_pos_min: h.map_pos_min,
+            map_pos_max: h.map_pos_max,
+            rhop_min,
+            rhop_max,
+            case_np: h.case_np,
+            case_nfixed: h.case_nfixed,
+            case_nmoving: h.case_nmoving,
+            case_nfloat: h.case_nfloat,
+            case_nfluid: h.case_nfluid,
+            extra: Vec::new(),
+        }
+    }
+
     fn from_root(root: &Item, file: &str) -> Result<PartOutHeader> {
         let mut f = Fields::new(root, file);
         let h = PartOutHeader {
@@ -289,6 +319,14 @@ mod tests {
         let total: usize = real.entries.iter().map(|e| e.idp.len()).sum();
         assert_eq!(total, 561);
         let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn header_from_run_matches_real_file() {
+        let d = shared_dir().join("fixtures/dsph54_dambreak2d/output/data");
+        let real = PartOut::read(&d.join("PartOut_000.obi4")).unwrap();
+        let (h, _) = crate::io::part::read_part(&d.join("Part_0000.bi4")).unwrap();
+        assert_eq!(PartOutHeader::from_run(&h, 0, 700.0, 1300.0), real.header);
     }
 
     #[test]

@@ -44,6 +44,14 @@ fn item_size(it: &Item, si64: bool) -> u64 {
 }
 
 fn check(it: &Item) -> Result<()> {
+    for (n, _) in &it.values {
+        if n.is_empty() || n.len() > 120 {
+            return Err(invalid(format!(
+                "item \"{}\": value name \"{n}\" must have 1 to 120 characters",
+                it.name
+            )));
+        }
+    }
     for a in &it.arrays {
         if matches!(a.data, ArrayData::Bool(_)) {
             return Err(invalid(format!(
