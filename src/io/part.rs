@@ -335,6 +335,44 @@ impl PartData {
         })
     }
 
+    /// Reorders every array (extras included) into ascending Idp order. DualSPHysics writes
+    /// its cell-sorted order; readers must key on Idp, and formats.md §2.1 asks our writer
+    /// for ascending Idp (deterministic, and boundary-first for restarts).
+    pub fn sort_by_idp(&mut self) -> Result<()> {
+        let n = self.idp.len();
+        let lens = [
+            ("Pos", self.pos.len()),
+            ("Vel", self.vel.len()),
+            ("Rhop", self.rhop.len()),
+        ];
+        let extra = self.extra.iter().map(|a| (a.name.as_str(), a.data.len()));
+        if let Some((name, len)) = lens.into_iter().chain(extra).find(|&(_, l)| l != n) {
+            return Err(Error::content(
+                &part_file_name(self.values.cpart),
+                format!("array \"{name}\": expected {n} elements (as Idp) to sort, found {len}"),
+            ));
+        }
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by_key(|&k| self.idp[k]);
+        // All lengths are n and `order` is a permutation of 0..n, so indexing cannot fail.
+        fn perm<T: Copy>(v: &[T], order: &[usize]) -> Vec<T> {
+            order.iter().map(|&i| v[i]).collect()
+        }
+        self.idp = perm(&self.idp, &order);
+        self.vel = perm(&self.vel, &order);
+        self.rhop = perm(&self.rhop, &order);
+        self.pos = match &self.pos {
+            Positions::F32(v) => Positions::F32(perm(v, &order)),
+            Positions::F64(v) => Positions::F64(perm(v, &order)),
+        };
+        for a in &mut self.extra {
+            if let Some(d) = a.data.permuted(&order) {
+                a.data = d;
+            }
+        }
+        Ok(())
+    }
+
     /// The extra array `name` as floats (e.g. `Press`).
     pub fn extra_f32(&self, name: &str) -> Option<&[f32]> {
         self.extra

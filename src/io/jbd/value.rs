@@ -337,3 +337,31 @@ impl FromValue for String {
         }
     }
 }
+
+impl ArrayData {
+    /// A copy with elements reordered: element `k` of the result is element `order[k]`.
+    /// `None` when an index is out of range. Used to put Part arrays in Idp order.
+    pub fn permuted(&self, order: &[usize]) -> Option<ArrayData> {
+        fn p<T: Clone>(v: &[T], order: &[usize]) -> Option<Vec<T>> {
+            order.iter().map(|&i| v.get(i).cloned()).collect()
+        }
+        Some(match self {
+            ArrayData::Text(v) => ArrayData::Text(p(v, order)?),
+            ArrayData::Bool(v) => ArrayData::Bool(p(v, order)?),
+            ArrayData::Char(v) => ArrayData::Char(p(v, order)?),
+            ArrayData::UChar(v) => ArrayData::UChar(p(v, order)?),
+            ArrayData::Short(v) => ArrayData::Short(p(v, order)?),
+            ArrayData::UShort(v) => ArrayData::UShort(p(v, order)?),
+            ArrayData::Int(v) => ArrayData::Int(p(v, order)?),
+            ArrayData::UInt(v) => ArrayData::UInt(p(v, order)?),
+            ArrayData::LLong(v) => ArrayData::LLong(p(v, order)?),
+            ArrayData::ULLong(v) => ArrayData::ULLong(p(v, order)?),
+            ArrayData::Float(v) => ArrayData::Float(p(v, order)?),
+            ArrayData::Double(v) => ArrayData::Double(p(v, order)?),
+            ArrayData::Int3(v) => ArrayData::Int3(p(v, order)?),
+            ArrayData::UInt3(v) => ArrayData::UInt3(p(v, order)?),
+            ArrayData::Float3(v) => ArrayData::Float3(p(v, order)?),
+            ArrayData::Double3(v) => ArrayData::Double3(p(v, order)?),
+        })
+    }
+}

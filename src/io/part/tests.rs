@@ -64,3 +64,75 @@ fn wrong_lengths_are_errors() {
         .to_string();
     assert!(e.contains("Part_0001.bi4") && e.contains("\"Rhop\""), "{e}");
 }
+
+#[test]
+fn sort_by_idp_permutes_every_array() {
+    let p = shared_dir().join("fixtures/dsph54_dambreak2d/output/data/Part_0200.bi4");
+    let (_, orig) = read_part(&p).unwrap();
+    let mut part = orig.clone();
+    part.extra.push(Array::new(
+        "Press",
+        ArrayData::Float(orig.idp.iter().map(|&i| i as f32).collect()),
+    ));
+    part.sort_by_idp().unwrap();
+    assert!(part.idp.windows(2).all(|w| w[0] < w[1]));
+    let press = part.extra_f32("Press").unwrap();
+    let f32pos = match (&part.pos, &orig.pos) {
+        (Positions::F32(a), Positions::F32(b)) => (a, b),
+        _ => panic!("Pos expected"),
+    };
+    for (k, &id) in part.idp.iter().enumerate() {
+        assert_eq!(press[k], id as f32);
+        let j = orig.idp.iter().position(|&x| x == id).unwrap();
+        assert_eq!(f32pos.0[k], f32pos.1[j]);
+        assert_eq!(part.vel[k], orig.vel[j]);
+        assert_eq!(part.rhop[k], orig.rhop[j]);
+        if k > 50 {
+            break;
+        }
+    }
+}
+
+/// Random corruption of real and example files through every typed reader: errors only.
+#[test]
+fn typed_readers_never_panic_on_corruption() {
+    use crate::io::{CaseBi4, PartHead, PartInfo, PartOut};
+    let s = shared_dir();
+    let files = [
+        s.join("spec/examples/Part_0001.bi4"),
+        s.join("spec/examples/Part_Head.ibi4"),
+        s.join("spec/examples/PartInfo.ibi4"),
+        s.join("spec/examples/PartOut_000.obi4"),
+        s.join("fixtures/gencase/motion/motion.bi4"),
+    ];
+    let d = scratch("fuzz");
+    let mut seed: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut rnd = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed
+    };
+    for f in &files {
+        let orig = std::fs::read(f).unwrap();
+        let t = d.join(f.file_name().unwrap());
+        for _ in 0..300 {
+            let mut b = orig.clone();
+            for _ in 0..1 + rnd() % 3 {
+                let i = (rnd() % b.len() as u64) as usize;
+                b[i] = rnd() as u8;
+            }
+            if rnd() % 4 == 0 {
+                b.truncate((rnd() % b.len() as u64) as usize);
+            }
+            std::fs::write(&t, &b).unwrap();
+            let _ = read_part(&t);
+            let _ = CaseBi4::read(&t);
+            let _ = PartHead::read(&t);
+            let _ = PartInfo::read(&t);
+            let _ = PartOut::read(&t);
+            let _ = crate::io::info::describe(&t);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
