@@ -11,7 +11,7 @@ mod write;
 
 pub use read::{read_header, Header};
 pub use value::{ArrayData, FromValue, TypeCode, Value};
-pub use write::{append_item, write_atomic};
+pub use write::{append_item, append_item_checked, write_atomic};
 
 use super::error::{Error, Result};
 use std::path::Path;

@@ -31,7 +31,10 @@ pub use case_bi4::CaseBi4;
 pub use case_xml::{CaseXml, Constants, MkBlockDef, Parameter, Particles};
 pub use error::{Error, Result};
 pub use head::{HeadMkBlock, PartHead};
-pub use jbd::{append_item, write_atomic, Array, ArrayData, Item, JbdFile, TypeCode, Value};
+pub use jbd::{
+    append_item, append_item_checked, write_atomic, Array, ArrayData, Item, JbdFile, TypeCode,
+    Value,
+};
 pub use part::{read_part, write_part, PartData, PartInfoValues, PartValues, Positions};
 pub use partinfo::PartInfo;
 pub use partout::{PartOut, PartOutEntry, PartOutHeader};

@@ -4,7 +4,7 @@
 //! PART values (no arrays) is appended per PART, so a crash mid-run keeps every PART so far.
 
 use super::error::{Error, Result};
-use super::jbd::{append_item, display_name, Item, JbdFile};
+use super::jbd::{append_item_checked, display_name, Item, JbdFile};
 use super::part::{PartValues, PART_CODE};
 use super::run_header::RunHeader;
 use std::path::Path;
@@ -79,9 +79,9 @@ impl PartInfo {
         .write(path)
     }
 
-    /// Appends the entry of one PART (see [`append_item`] for the atomicity choice).
+    /// Appends the entry of one PART (see [`crate::io::jbd::append_item`] for the atomicity choice).
     pub fn append(path: &Path, part: &PartValues) -> Result<()> {
-        append_item(path, &entry_item(part), Some(PARTINFO_CODE))
+        append_item_checked(path, &entry_item(part), Some(PARTINFO_CODE))
     }
 }
 

@@ -6,7 +6,7 @@
 
 use super::error::{Error, Result};
 use super::fields::{put_extra, Fields};
-use super::jbd::{append_item, display_name, Array, ArrayData, Item, JbdFile, Value};
+use super::jbd::{append_item_checked, display_name, Array, ArrayData, Item, JbdFile, Value};
 use super::part::{part_item_name, Positions};
 use std::path::Path;
 
@@ -277,7 +277,7 @@ impl PartOut {
     }
 
     /// Appends the particles excluded during one PART (nothing to do when there are none,
-    /// as in DualSPHysics; see [`append_item`] for the atomicity choice).
+    /// as in DualSPHysics; see [`crate::io::jbd::append_item`] for the atomicity choice).
     pub fn append(path: &Path, entry: &PartOutEntry) -> Result<()> {
         if entry.idp.is_empty() {
             return Ok(());
@@ -285,7 +285,7 @@ impl PartOut {
         let it = entry
             .to_item()
             .map_err(|e| super::jbd::rename_file(e, path))?;
-        append_item(path, &it, Some(PARTOUT_CODE))
+        append_item_checked(path, &it, Some(PARTOUT_CODE))
     }
 }
 

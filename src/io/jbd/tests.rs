@@ -154,11 +154,11 @@ fn write_atomic_and_append() {
     assert!(!d.join("List.ibi4.tmp").exists());
     let mut it = Item::new("PART_0000").with("Cpart", Value::UInt(0));
     it.hide = true;
-    append_item(&p, &it, Some("JPartDataBi4_Info")).unwrap();
-    append_item(&p, &it, Some("JPartDataBi4_Info")).unwrap();
+    append_item_checked(&p, &it, Some("JPartDataBi4_Info")).unwrap();
+    append_item(&p, &it).unwrap();
     let g = JbdFile::read(&p, Some("JPartDataBi4_Info")).unwrap();
     assert_eq!(g.appended.len(), 2);
     assert_eq!(g.appended[1], it);
-    assert!(append_item(&p, &it, Some("JPartOutBi4")).is_err());
+    assert!(append_item_checked(&p, &it, Some("JPartOutBi4")).is_err());
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -252,9 +252,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 /// a temporary copy would cost O(file size) per PART (PartOut files reach tens of MB); with one
 /// append, readers never see a partial record unless the machine crashes mid-write, in which
 /// case the torn tail is reported by the reader with its byte offset. The size mode (32/64-bit)
-/// is taken from the existing header, as formats.md §1.8 requires; `expected_code`, when given,
-/// must match it.
-pub fn append_item(path: &Path, item: &Item, expected_code: Option<&str>) -> Result<()> {
+/// is taken from the existing header, as formats.md §1.8 requires.
+pub fn append_item(path: &Path, item: &Item) -> Result<()> {
+    append_item_checked(path, item, None)
+}
+
+/// [`append_item`] that first checks the file code (so a PartInfo entry can never land in a
+/// PartOut file).
+pub fn append_item_checked(path: &Path, item: &Item, expected_code: Option<&str>) -> Result<()> {
     let h = read_header(path, expected_code)?;
     let rec = encode_item_record(item, h.si64).map_err(|e| super::rename_file(e, path))?;
     let mut f = std::fs::OpenOptions::new()
