@@ -22,6 +22,9 @@ pub struct CaseBi4 {
     pub rhop: Vec<f32>,
     /// mDBC normals, one per boundary particle (count = CaseNbound).
     pub bound_nor: Option<Vec<[f32; 3]>>,
+    /// Any other arrays of `PART_0000`, in file order (none in GenCase v5.4 output; kept so an
+    /// unexpected file still reads and round-trips). Written after `BoundNor`.
+    pub extra: Vec<Array>,
 }
 
 impl CaseBi4 {
@@ -84,21 +87,23 @@ impl CaseBi4 {
             ..
         } = part;
         let mut bound_nor = None;
+        let mut rest = Vec::new();
         for a in extra {
-            match (a.name.as_str(), a.data) {
-                ("BoundNor", ArrayData::Float3(v)) if v.len() as u64 == header.case_nbound() => {
+            match a.data {
+                ArrayData::Float3(v) if a.name == "BoundNor" && bound_nor.is_none() => {
+                    if v.len() as u64 != header.case_nbound() {
+                        return Err(Error::content(
+                            file,
+                            format!(
+                                "item \"PART_0000\": array \"BoundNor\": expected CaseNbound = {} elements, found {}",
+                                header.case_nbound(),
+                                v.len()
+                            ),
+                        ));
+                    }
                     bound_nor = Some(v)
                 }
-                (name, d) => {
-                    return Err(Error::content(
-                        file,
-                        format!(
-                            "item \"PART_0000\": unexpected array \"{name}\" ({} x {}); a case file holds Idp, Pos/Posd, Vel, Rhop and BoundNor (float3 x CaseNbound)",
-                            d.len(),
-                            d.type_code().name()
-                        ),
-                    ))
-                }
+                data => rest.push(Array { data, ..a }),
             }
         }
         Ok(CaseBi4 {
@@ -108,6 +113,7 @@ impl CaseBi4 {
             vel,
             rhop,
             bound_nor,
+            extra: rest,
         })
     }
 
@@ -133,6 +139,7 @@ impl CaseBi4 {
             it.arrays
                 .push(Array::new("BoundNor", ArrayData::Float3(nor.clone())));
         }
+        it.arrays.extend(self.extra.iter().cloned());
         let mut root = Item::new(PART_CODE);
         self.header.put_into(&mut root);
         root.items.push(it);
@@ -192,6 +199,25 @@ mod tests {
             built.to_file().unwrap().to_bytes().unwrap(),
             std::fs::read(&p).unwrap()
         );
+    }
+
+    #[test]
+    fn bound_nor_and_extra_arrays_round_trip() {
+        let p = shared_dir().join("fixtures/gencase/motion/motion.bi4");
+        let mut c = CaseBi4::read(&p).unwrap();
+        let nb = c.header.case_nbound() as usize;
+        c.bound_nor = Some(vec![[0.0, 0.0, 1.0]; nb]);
+        c.extra
+            .push(Array::new("Flag", ArrayData::UChar(vec![1; c.idp.len()])));
+        let d = scratch("case_nor");
+        let out = d.join("c.bi4");
+        c.write(&out).unwrap();
+        assert_eq!(CaseBi4::read(&out).unwrap(), c);
+        c.bound_nor = Some(vec![[0.0; 3]; nb + 1]);
+        c.write(&out).unwrap();
+        let e = CaseBi4::read(&out).unwrap_err().to_string();
+        assert!(e.contains("BoundNor") && e.contains("CaseNbound"), "{e}");
+        let _ = std::fs::remove_dir_all(&d);
     }
 
     #[test]
