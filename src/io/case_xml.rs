@@ -247,15 +247,16 @@ impl Ctx<'_> {
     fn parse_attr<T: FromStr>(&self, n: &Node, name: &str) -> Result<T> {
         let s = self.attr(n, name)?;
         s.trim().parse::<T>().map_err(|_| {
+            let t = std::any::type_name::<T>();
+            let what = match t.rsplit("::").next().unwrap_or(t) {
+                "u32" | "u64" => "a non-negative integer",
+                "f64" => "a number",
+                "Bool" => "true, false, 1 or 0",
+                _ => "a valid value",
+            };
             self.err(
                 n,
-                format!(
-                    "attribute \"{name}\": expected {}, found \"{s}\"",
-                    std::any::type_name::<T>()
-                        .rsplit("::")
-                        .next()
-                        .unwrap_or("a value")
-                ),
+                format!("attribute \"{name}\": expected {what}, found \"{s}\""),
             )
         })
     }

@@ -135,5 +135,8 @@ fn errors_name_file_line_element() {
     let e = CaseXml::parse(bad_order, "t.xml", "t")
         .unwrap_err()
         .to_string();
-    assert!(e.contains("line 2") || e.contains("line 4"), "{e}");
+    assert!(
+        e.starts_with("t.xml: line 4: <fixed>: expected blocks ordered"),
+        "{e}"
+    );
 }
