@@ -48,7 +48,8 @@ impl CaseBi4 {
         Self::from_file(&f, &file)
     }
 
-    fn from_file(f: &JbdFile, file: &str) -> Result<CaseBi4> {
+    /// [`CaseBi4::read`] on a tree already in memory (`file` only names it in errors).
+    pub fn from_file(f: &JbdFile, file: &str) -> Result<CaseBi4> {
         if f.root.item("PART_0000").is_none() {
             return Err(Error::content(
                 file,

@@ -206,6 +206,19 @@ impl Item {
     }
 }
 
+/// What a parse learned besides the tree.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct ParseReport {
+    /// Bytes used by the header, the root and (when read) the appended items. Smaller than the
+    /// input when a plain read ignored trailing bytes.
+    pub consumed: usize,
+    /// (offset, what) for each byte pattern the reader accepted but the writer writes in its
+    /// standard form: header bytes 58-63 other than `\n 0 .. 0`, a non-UTF-8 file code, a
+    /// bool stored as neither 0 nor 1. Empty means that `to_bytes`, when it accepts
+    /// the tree, gives back exactly `bytes[..consumed]`.
+    pub normalized: Vec<(u64, String)>,
+}
+
 /// A whole JBinaryData file: header code, size mode, root item and (for appendable "list"
 /// files such as PartInfo / PartOut) the top-level items appended after the root.
 #[derive(Debug, Clone, PartialEq)]
@@ -252,6 +265,17 @@ impl JbdFile {
         expected_code: Option<&str>,
         appended: bool,
     ) -> Result<JbdFile> {
+        read::parse_file(bytes, file, expected_code, appended).map(|(f, _)| f)
+    }
+
+    /// [`JbdFile::from_bytes`] that also tells how many bytes were used and what the reader
+    /// normalised (so a caller can tell whether [`JbdFile::to_bytes`] will give the input back).
+    pub fn parse(
+        bytes: &[u8],
+        file: &str,
+        expected_code: Option<&str>,
+        appended: bool,
+    ) -> Result<(JbdFile, ParseReport)> {
         read::parse_file(bytes, file, expected_code, appended)
     }
 

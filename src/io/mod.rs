@@ -32,8 +32,8 @@ pub use case_xml::{CaseXml, Constants, MkBlockDef, Parameter, Particles};
 pub use error::{Error, Result};
 pub use head::{HeadMkBlock, PartHead};
 pub use jbd::{
-    append_item, append_item_checked, write_atomic, Array, ArrayData, Item, JbdFile, TypeCode,
-    Value,
+    append_item, append_item_checked, write_atomic, Array, ArrayData, Item, JbdFile, ParseReport,
+    TypeCode, Value,
 };
 pub use part::{read_part, write_part, PartData, PartInfoValues, PartValues, Positions};
 pub use partinfo::PartInfo;

@@ -410,7 +410,8 @@ pub fn read_part(path: &Path) -> Result<(RunHeader, PartData)> {
     part_from_file(&f, &file)
 }
 
-pub(crate) fn part_from_file(f: &JbdFile, file: &str) -> Result<(RunHeader, PartData)> {
+/// [`read_part`] on a tree already in memory (`file` only names it in errors).
+pub fn part_from_file(f: &JbdFile, file: &str) -> Result<(RunHeader, PartData)> {
     let header = RunHeader::from_item(&f.root, file)?;
     let it = f
         .root

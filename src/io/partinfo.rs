@@ -37,22 +37,26 @@ fn entry_item(part: &PartValues) -> Item {
 impl PartInfo {
     pub fn read(path: &Path) -> Result<PartInfo> {
         let f = JbdFile::read(path, Some(PARTINFO_CODE))?;
-        let file = display_name(path);
-        let header = RunHeader::from_item(&f.root, &file)?;
+        Self::from_file(&f, &display_name(path))
+    }
+
+    /// [`PartInfo::read`] on a tree already in memory (`file` only names it in errors).
+    pub fn from_file(f: &JbdFile, file: &str) -> Result<PartInfo> {
+        let header = RunHeader::from_item(&f.root, file)?;
         let parts = f
             .appended
             .iter()
             .map(|it| {
                 if !it.arrays.is_empty() || !it.items.is_empty() {
                     return Err(Error::content(
-                        &file,
+                        file,
                         format!(
                             "item \"{}\": expected values only, found arrays or items",
                             it.name
                         ),
                     ));
                 }
-                PartValues::from_item(it, &file)
+                PartValues::from_item(it, file)
             })
             .collect::<Result<Vec<_>>>()?;
         Ok(PartInfo { header, parts })

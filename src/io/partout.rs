@@ -243,13 +243,17 @@ impl PartOutEntry {
 impl PartOut {
     pub fn read(path: &Path) -> Result<PartOut> {
         let f = JbdFile::read(path, Some(PARTOUT_CODE))?;
-        let file = display_name(path);
+        Self::from_file(&f, &display_name(path))
+    }
+
+    /// [`PartOut::read`] on a tree already in memory (`file` only names it in errors).
+    pub fn from_file(f: &JbdFile, file: &str) -> Result<PartOut> {
         Ok(PartOut {
-            header: PartOutHeader::from_root(&f.root, &file)?,
+            header: PartOutHeader::from_root(&f.root, file)?,
             entries: f
                 .appended
                 .iter()
-                .map(|it| PartOutEntry::from_item(it, &file))
+                .map(|it| PartOutEntry::from_item(it, file))
                 .collect::<Result<_>>()?,
         })
     }

@@ -4,7 +4,7 @@
 //! allocated or sliced, nesting depth is bounded, and every failure is an [`Error::Format`] with
 //! the absolute byte offset where the reader stopped making sense of the file.
 
-use super::{Array, ArrayData, Item, JbdFile, TypeCode, Value};
+use super::{Array, ArrayData, Item, JbdFile, ParseReport, TypeCode, Value};
 use crate::io::error::{Error, Result};
 use std::io::Read;
 use std::path::Path;
@@ -34,6 +34,16 @@ pub fn read_header(path: &Path, expected_code: Option<&str>) -> Result<Header> {
 }
 
 fn parse_header(b: &[u8], file: &str, expected: Option<&str>) -> Result<Header> {
+    parse_header_noting(b, file, expected, &mut Vec::new())
+}
+
+/// [`parse_header`] that also records header bytes the writer will not reproduce.
+fn parse_header_noting(
+    b: &[u8],
+    file: &str,
+    expected: Option<&str>,
+    notes: &mut Vec<(u64, String)>,
+) -> Result<Header> {
     let err = |offset: u64, msg: String| Error::Format {
         file: file.to_string(),
         offset,
@@ -56,6 +66,9 @@ fn parse_header(b: &[u8], file: &str, expected: Option<&str>) -> Result<Header> 
                 String::from_utf8_lossy(&b[..9])
             ),
         ));
+    }
+    if std::str::from_utf8(&b[9..58]).is_err() {
+        notes.push((9, "file code is not UTF-8 (read lossily)".into()));
     }
     let code = String::from_utf8_lossy(&b[9..58])
         .trim_end_matches(' ')
@@ -88,6 +101,17 @@ fn parse_header(b: &[u8], file: &str, expected: Option<&str>) -> Result<Header> 
             ))
         }
     }
+    for (at, want) in [(58usize, b'\n'), (59, 0), (62, 0), (63, 0)] {
+        if b[at] != want {
+            notes.push((
+                at as u64,
+                format!("header byte {at} is {}, not {want}", b[at]),
+            ));
+        }
+    }
+    if b[61] > 1 {
+        notes.push((61, format!("64-bit-size flag is {}, not 1", b[61])));
+    }
     Ok(Header { code, si64 })
 }
 
@@ -96,8 +120,9 @@ pub(super) fn parse_file(
     file: &str,
     expected_code: Option<&str>,
     appended: bool,
-) -> Result<JbdFile> {
-    let h = parse_header(bytes, file, expected_code)?;
+) -> Result<(JbdFile, ParseReport)> {
+    let mut notes = Vec::new();
+    let h = parse_header_noting(bytes, file, expected_code, &mut notes)?;
     if !h.si64 && bytes.len() as u64 > u32::MAX as u64 {
         return Err(Error::Format {
             file: file.to_string(),
@@ -111,6 +136,7 @@ pub(super) fn parse_file(
         end: bytes.len(),
         file,
         si64: h.si64,
+        notes,
     };
     let root = c.item(0)?;
     let mut items = Vec::new();
@@ -119,12 +145,17 @@ pub(super) fn parse_file(
             items.push(c.item(0)?);
         }
     }
-    Ok(JbdFile {
+    let report = ParseReport {
+        consumed: c.pos,
+        normalized: c.notes,
+    };
+    let f = JbdFile {
         code: h.code,
         si64: h.si64,
         root,
         appended: items,
-    })
+    };
+    Ok((f, report))
 }
 
 struct Cursor<'a> {
@@ -134,6 +165,8 @@ struct Cursor<'a> {
     end: usize,
     file: &'a str,
     si64: bool,
+    /// See [`ParseReport::normalized`].
+    notes: Vec<(u64, String)>,
 }
 
 impl<'a> Cursor<'a> {
@@ -170,6 +203,16 @@ impl<'a> Cursor<'a> {
     }
     fn i32(&mut self, what: &str) -> Result<i32> {
         Ok(i32::from_le_bytes(self.fixed(what)?))
+    }
+    /// A bool stored as i32; anything but 0/1 is accepted as true (formats.md §1.1) and noted.
+    fn flag(&mut self, what: &str) -> Result<bool> {
+        let at = self.pos;
+        let v = self.i32(what)?;
+        if v != 0 && v != 1 {
+            self.notes
+                .push((at as u64, format!("{what} is {v}, read as true")));
+        }
+        Ok(v != 0)
     }
     fn u64(&mut self, what: &str) -> Result<u64> {
         Ok(u64::from_le_bytes(self.fixed(what)?))
@@ -238,8 +281,8 @@ impl<'a> Cursor<'a> {
         let start = self.pos;
         self.tag(ITEM_TAG, "item tag")?;
         let name = self.string("item name")?;
-        let hide = self.i32("item hide flag")? != 0;
-        let hidevalues = self.i32("item hidevalues flag")? != 0;
+        let hide = self.flag("item hide flag")?;
+        let hidevalues = self.flag("item hidevalues flag")?;
         let fmt_float = self.string("float format")?;
         let fmt_double = self.string("double format")?;
         let narrays = self.u32("narrays")?;
@@ -310,7 +353,7 @@ impl<'a> Cursor<'a> {
             let w = format!("value \"{name}\"");
             let v = match t {
                 TypeCode::Text => Value::Text(self.bytes_str(&w)?.to_vec()),
-                TypeCode::Bool => Value::Bool(self.i32(&w)? != 0),
+                TypeCode::Bool => Value::Bool(self.flag(&w)?),
                 TypeCode::Char => Value::Char(i8::from_le_bytes(self.fixed(&w)?)),
                 TypeCode::UChar => Value::UChar(u8::from_le_bytes(self.fixed(&w)?)),
                 TypeCode::Short => Value::Short(i16::from_le_bytes(self.fixed(&w)?)),
@@ -337,7 +380,7 @@ impl<'a> Cursor<'a> {
         let start = self.pos;
         self.tag(ARRAY_TAG, "array tag")?;
         let name = self.string("array name")?;
-        let hide = self.i32("array hide flag")? != 0;
+        let hide = self.flag("array hide flag")?;
         let t = self.type_code(&format!("array \"{name}\" of item \"{item}\""))?;
         let (count, size) = if self.si64 {
             (self.u64("array count")?, self.u64("array data_size")?)

@@ -162,3 +162,39 @@ fn write_atomic_and_append() {
     assert!(append_item_checked(&p, &it, Some("JPartOutBi4")).is_err());
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn parse_report_notes_what_the_writer_normalises() {
+    let b = min_part();
+    let (f, rep) = JbdFile::parse(&b, "m", None, true).unwrap();
+    assert_eq!(rep.consumed, b.len());
+    assert!(rep.normalized.is_empty());
+    assert_eq!(f.to_bytes().unwrap(), b);
+
+    // Root hide flag (after def_size, "\nITEM\n" and "JPartDataBi4") stored as 2; header byte
+    // 62 non-zero; three trailing bytes.
+    let mut m = b.clone();
+    m[94] = 2;
+    m[62] = 5;
+    m.extend_from_slice(b"xyz");
+    let (f, rep) = JbdFile::parse(&m, "m", None, false).unwrap();
+    assert!(f.root.hide);
+    assert_eq!(rep.consumed, b.len());
+    let at: Vec<u64> = rep.normalized.iter().map(|(o, _)| *o).collect();
+    assert_eq!(at, [62, 94], "{:?}", rep.normalized);
+    assert_eq!(rep.normalized[1].1, "item hide flag is 2, read as true");
+    let out = f.to_bytes().unwrap();
+    let diff: Vec<usize> = (0..out.len()).filter(|&k| out[k] != m[k]).collect();
+    assert_eq!(diff, [62, 94]);
+    assert_eq!((out[62], out[94]), (0, 1));
+}
+
+#[test]
+fn long_non_ascii_code_is_cut_at_a_character_boundary() {
+    let mut f = JbdFile::from_bytes(&min_part(), "m", None, true).unwrap();
+    f.code = "é".repeat(30);
+    let b = f.to_bytes().unwrap();
+    let (g, rep) = JbdFile::parse(&b, "m", None, true).unwrap();
+    assert!(rep.normalized.is_empty(), "{:?}", rep.normalized);
+    assert_eq!(g.code, "é".repeat(24));
+}

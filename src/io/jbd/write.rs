@@ -66,9 +66,13 @@ fn check(it: &Item) -> Result<()> {
 fn header(code: &str, si64: bool) -> [u8; 64] {
     let mut h = [b' '; 64];
     let title = format!("#FileJBD {code}");
-    let t = title.as_bytes();
-    let n = t.len().min(58);
-    h[..n].copy_from_slice(&t[..n]);
+    // Truncated to 58 bytes, at a character boundary so the title stays UTF-8 (DualSPHysics'
+    // codes are ASCII, where this is its plain byte cut).
+    let mut n = title.len().min(58);
+    while !title.is_char_boundary(n) {
+        n -= 1;
+    }
+    h[..n].copy_from_slice(&title.as_bytes()[..n]);
     h[58] = b'\n';
     h[59] = 0;
     h[60] = if si64 { 10 } else { 0 };
