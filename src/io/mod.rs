@@ -15,6 +15,8 @@ pub mod case_bi4;
 pub mod case_xml;
 pub mod error;
 mod fields;
+#[doc(hidden)]
+pub mod fuzzcheck;
 pub mod head;
 pub mod info;
 pub mod jbd;
