@@ -436,7 +436,19 @@ fn triple<T, const N: usize>(s: &[u8], f: fn([u8; N]) -> T) -> [T; 3] {
     [get(0), get(1), get(2)]
 }
 
-fn scalars<T, const N: usize>(d: &[u8], f: fn([u8; N]) -> T) -> Vec<T> {
+fn pod_copy<T: bytemuck::Pod>(d: &[u8]) -> Vec<T> {
+    let mut v = vec![T::zeroed(); d.len() / std::mem::size_of::<T>()];
+    bytemuck::cast_slice_mut::<T, u8>(&mut v).copy_from_slice(d);
+    v
+}
+
+/// Array data to elements. `d.len()` is a multiple of the element size (checked by the caller).
+/// On little-endian hosts the file layout is the memory layout: one bulk copy into an aligned
+/// vector (the data itself is unaligned in the file).
+fn scalars<T: bytemuck::Pod, const N: usize>(d: &[u8], f: fn([u8; N]) -> T) -> Vec<T> {
+    if cfg!(target_endian = "little") {
+        return pod_copy(d);
+    }
     d.chunks_exact(N)
         .map(|c| {
             let mut a = [0u8; N];
@@ -446,7 +458,10 @@ fn scalars<T, const N: usize>(d: &[u8], f: fn([u8; N]) -> T) -> Vec<T> {
         .collect()
 }
 
-fn triples<T, const N: usize>(d: &[u8], f: fn([u8; N]) -> T) -> Vec<[T; 3]> {
+fn triples<T: bytemuck::Pod, const N: usize>(d: &[u8], f: fn([u8; N]) -> T) -> Vec<[T; 3]> {
+    if cfg!(target_endian = "little") {
+        return pod_copy(d);
+    }
     d.chunks_exact(3 * N).map(|c| triple(c, f)).collect()
 }
 

@@ -174,16 +174,26 @@ fn encode_value(v: &Value, o: &mut Vec<u8>) {
     }
 }
 
+/// Appends array elements as little-endian bytes: one bulk copy on little-endian hosts (the
+/// in-memory layout is then the file layout), element by element elsewhere.
 macro_rules! put_all {
     ($o:expr, $v:expr) => {
-        for x in $v.iter() {
-            $o.extend_from_slice(&x.to_le_bytes());
+        if cfg!(target_endian = "little") {
+            $o.extend_from_slice(bytemuck::cast_slice(&$v[..]));
+        } else {
+            for x in $v.iter() {
+                $o.extend_from_slice(&x.to_le_bytes());
+            }
         }
     };
     (3 $o:expr, $v:expr) => {
-        for t in $v.iter() {
-            for x in t.iter() {
-                $o.extend_from_slice(&x.to_le_bytes());
+        if cfg!(target_endian = "little") {
+            $o.extend_from_slice(bytemuck::cast_slice(&$v[..]));
+        } else {
+            for t in $v.iter() {
+                for x in t.iter() {
+                    $o.extend_from_slice(&x.to_le_bytes());
+                }
             }
         }
     };
