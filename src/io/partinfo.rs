@@ -4,7 +4,7 @@
 //! PART values (no arrays) is appended per PART, so a crash mid-run keeps every PART so far.
 
 use super::error::{Error, Result};
-use super::jbd::{append_item, display_name, Item, JbdFile};
+use super::jbd::{append_item_checked, display_name, Item, JbdFile};
 use super::part::{PartValues, PART_CODE};
 use super::run_header::RunHeader;
 use std::path::Path;
@@ -37,22 +37,26 @@ fn entry_item(part: &PartValues) -> Item {
 impl PartInfo {
     pub fn read(path: &Path) -> Result<PartInfo> {
         let f = JbdFile::read(path, Some(PARTINFO_CODE))?;
-        let file = display_name(path);
-        let header = RunHeader::from_item(&f.root, &file)?;
+        Self::from_file(&f, &display_name(path))
+    }
+
+    /// [`PartInfo::read`] on a tree already in memory (`file` only names it in errors).
+    pub fn from_file(f: &JbdFile, file: &str) -> Result<PartInfo> {
+        let header = RunHeader::from_item(&f.root, file)?;
         let parts = f
             .appended
             .iter()
             .map(|it| {
                 if !it.arrays.is_empty() || !it.items.is_empty() {
                     return Err(Error::content(
-                        &file,
+                        file,
                         format!(
                             "item \"{}\": expected values only, found arrays or items",
                             it.name
                         ),
                     ));
                 }
-                PartValues::from_item(it, &file)
+                PartValues::from_item(it, file)
             })
             .collect::<Result<Vec<_>>>()?;
         Ok(PartInfo { header, parts })
@@ -79,9 +83,9 @@ impl PartInfo {
         .write(path)
     }
 
-    /// Appends the entry of one PART (see [`append_item`] for the atomicity choice).
+    /// Appends the entry of one PART (see [`crate::io::jbd::append_item`] for the atomicity choice).
     pub fn append(path: &Path, part: &PartValues) -> Result<()> {
-        append_item(path, &entry_item(part), Some(PARTINFO_CODE))
+        append_item_checked(path, &entry_item(part), Some(PARTINFO_CODE))
     }
 }
 

@@ -44,6 +44,14 @@ fn item_size(it: &Item, si64: bool) -> u64 {
 }
 
 fn check(it: &Item) -> Result<()> {
+    for (n, _) in &it.values {
+        if n.is_empty() || n.len() > 120 {
+            return Err(invalid(format!(
+                "item \"{}\": value name \"{n}\" must have 1 to 120 characters",
+                it.name
+            )));
+        }
+    }
     for a in &it.arrays {
         if matches!(a.data, ArrayData::Bool(_)) {
             return Err(invalid(format!(
@@ -58,9 +66,13 @@ fn check(it: &Item) -> Result<()> {
 fn header(code: &str, si64: bool) -> [u8; 64] {
     let mut h = [b' '; 64];
     let title = format!("#FileJBD {code}");
-    let t = title.as_bytes();
-    let n = t.len().min(58);
-    h[..n].copy_from_slice(&t[..n]);
+    // Truncated to 58 bytes, at a character boundary so the title stays UTF-8 (DualSPHysics'
+    // codes are ASCII, where this is its plain byte cut).
+    let mut n = title.len().min(58);
+    while !title.is_char_boundary(n) {
+        n -= 1;
+    }
+    h[..n].copy_from_slice(&title.as_bytes()[..n]);
     h[58] = b'\n';
     h[59] = 0;
     h[60] = if si64 { 10 } else { 0 };
@@ -162,16 +174,26 @@ fn encode_value(v: &Value, o: &mut Vec<u8>) {
     }
 }
 
+/// Appends array elements as little-endian bytes: one bulk copy on little-endian hosts (the
+/// in-memory layout is then the file layout), element by element elsewhere.
 macro_rules! put_all {
     ($o:expr, $v:expr) => {
-        for x in $v.iter() {
-            $o.extend_from_slice(&x.to_le_bytes());
+        if cfg!(target_endian = "little") {
+            $o.extend_from_slice(bytemuck::cast_slice(&$v[..]));
+        } else {
+            for x in $v.iter() {
+                $o.extend_from_slice(&x.to_le_bytes());
+            }
         }
     };
     (3 $o:expr, $v:expr) => {
-        for t in $v.iter() {
-            for x in t.iter() {
-                $o.extend_from_slice(&x.to_le_bytes());
+        if cfg!(target_endian = "little") {
+            $o.extend_from_slice(bytemuck::cast_slice(&$v[..]));
+        } else {
+            for t in $v.iter() {
+                for x in t.iter() {
+                    $o.extend_from_slice(&x.to_le_bytes());
+                }
             }
         }
     };
@@ -244,9 +266,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 /// a temporary copy would cost O(file size) per PART (PartOut files reach tens of MB); with one
 /// append, readers never see a partial record unless the machine crashes mid-write, in which
 /// case the torn tail is reported by the reader with its byte offset. The size mode (32/64-bit)
-/// is taken from the existing header, as formats.md §1.8 requires; `expected_code`, when given,
-/// must match it.
-pub fn append_item(path: &Path, item: &Item, expected_code: Option<&str>) -> Result<()> {
+/// is taken from the existing header, as formats.md §1.8 requires.
+pub fn append_item(path: &Path, item: &Item) -> Result<()> {
+    append_item_checked(path, item, None)
+}
+
+/// [`append_item`] that first checks the file code (so a PartInfo entry can never land in a
+/// PartOut file).
+pub fn append_item_checked(path: &Path, item: &Item, expected_code: Option<&str>) -> Result<()> {
     let h = read_header(path, expected_code)?;
     let rec = encode_item_record(item, h.si64).map_err(|e| super::rename_file(e, path))?;
     let mut f = std::fs::OpenOptions::new()
