@@ -53,6 +53,23 @@ pub struct RunParameters {
     pub save_pos_double: bool,
     pub rhop_out: Option<(f32, f32)>,
     pub min_fluid_stop: f64,
+    /// WCSPH only (DualSPHysics keys, same defaults). `DensityDT`: 0 none, 1 Molteni,
+    /// 2 Fourtakas (inner), 3 Fourtakas (full); the legacy `DeltaSPH` > 0 means 1 with that δ.
+    pub density_dt: u32,
+    /// `DensityDTvalue` δ (default 0.1).
+    pub density_dt_value: f64,
+    /// `StepAlgorithm`: 1 Verlet, 2 Symplectic.
+    pub step_algorithm: u32,
+    /// `VerletSteps` (default 40).
+    pub verlet_steps: u32,
+    /// `Shifting`: 0 none, 1 ignore bound, 2 ignore fixed, 3 full.
+    pub shifting: u32,
+    /// `ShiftCoef` A (< 0; default −2).
+    pub shift_coef: f64,
+    /// `ShiftTFS` free-surface threshold of shifting (0 = off).
+    pub shift_tfs: f64,
+    /// `CoefDtMin`: DtMin = CoefDtMin·h/Cs0 when `DtMin` is 0 (default 0.05).
+    pub coef_dt_min: f64,
 }
 
 impl Default for RunParameters {
@@ -72,6 +89,14 @@ impl Default for RunParameters {
             save_pos_double: false,
             rhop_out: Some((700.0, 1300.0)),
             min_fluid_stop: 0.0,
+            density_dt: 0,
+            density_dt_value: 0.1,
+            step_algorithm: 1,
+            verlet_steps: 40,
+            shifting: 0,
+            shift_coef: -2.0,
+            shift_tfs: 0.0,
+            coef_dt_min: 0.05,
         }
     }
 }
@@ -345,6 +370,26 @@ impl RunParameters {
                 ))
             }
         };
+        let delta_sph = num("DeltaSPH", 0.0)?;
+        let (ddt_default, ddt_value_default) = if delta_sph > 0.0 {
+            (1.0, delta_sph)
+        } else {
+            (0.0, 0.1)
+        };
+        let density_dt = num("DensityDT", ddt_default)? as i64;
+        if !(0..=3).contains(&density_dt) {
+            return Err(invalid(
+                file,
+                format!("parameter DensityDT: expected 0, 1, 2 or 3, found {density_dt}"),
+            ));
+        }
+        let step_algorithm = num("StepAlgorithm", 1.0)? as i64;
+        if !(1..=2).contains(&step_algorithm) {
+            return Err(invalid(
+                file,
+                format!("parameter StepAlgorithm: expected 1 or 2, found {step_algorithm}"),
+            ));
+        }
         let rhop_min = num("RhopOutMin", 700.0)?;
         let rhop_max = num("RhopOutMax", 1300.0)?;
         Ok(RunParameters {
@@ -362,6 +407,14 @@ impl RunParameters {
             save_pos_double: num("SavePosDouble", 0.0)? != 0.0 || num("PosDouble", 0.0)? == 2.0,
             rhop_out: Some((rhop_min as f32, rhop_max as f32)),
             min_fluid_stop: num("MinFluidStop", 0.0)?,
+            density_dt: density_dt as u32,
+            density_dt_value: num("DensityDTvalue", ddt_value_default)?,
+            step_algorithm: step_algorithm as u32,
+            verlet_steps: num("VerletSteps", 40.0)?.max(1.0) as u32,
+            shifting: num("Shifting", 0.0)?.clamp(0.0, 3.0) as u32,
+            shift_coef: num("ShiftCoef", -2.0)?,
+            shift_tfs: num("ShiftTFS", 0.0)?,
+            coef_dt_min: num("CoefDtMin", 0.05)?,
         })
     }
 }
@@ -467,6 +520,10 @@ mod tests {
         );
         assert!(matches!(c.params.viscosity, Viscosity::Artificial { alpha } if alpha == 0.02));
         assert_eq!(c.params.time_max, 2.0);
+        assert_eq!(c.params.density_dt, 2);
+        assert_eq!(c.params.density_dt_value, 0.1);
+        assert_eq!((c.params.step_algorithm, c.params.verlet_steps), (1, 40));
+        assert_eq!(c.params.shifting, 0);
     }
 
     #[test]

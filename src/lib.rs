@@ -13,3 +13,4 @@ pub mod linalg;
 pub mod post;
 pub mod run;
 pub mod sph;
+pub mod wcsph;

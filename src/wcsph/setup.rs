@@ -1,0 +1,107 @@
+//! From a loaded case to a ready WCSPH solver, with DualSPHysics's parameter meanings.
+
+use crate::case::{BlockKind, Case, Viscosity};
+use crate::sph::kernel::Kernel;
+use crate::sph::state::Particles;
+
+use super::fourtakas_ddt::DensityDiffusion;
+use super::interaction::WcsphViscosity;
+use super::step::{CpuWcsph, TimeStepping, WcsphOptions, WcsphPhysics};
+
+/// WCSPH options from the case's `<parameters>` (DualSPHysics defaults where absent).
+pub fn options_for(case: &Case) -> WcsphOptions {
+    let cs0 = case.cs0();
+    let h = case.h;
+    let p = &case.params;
+    WcsphOptions {
+        stepping: match p.step_algorithm {
+            2 => TimeStepping::Symplectic,
+            _ => TimeStepping::Verlet {
+                steps: p.verlet_steps.max(1),
+            },
+        },
+        ddt: DensityDiffusion::from_params(p.density_dt, p.density_dt_value),
+        viscosity: match p.viscosity {
+            Viscosity::Artificial { alpha } => WcsphViscosity::Artificial { alpha },
+            Viscosity::Laminar { nu } => WcsphViscosity::Laminar { nu },
+        },
+        visco_bound_factor: p.visco_bound_factor,
+        cfl: case.cfl,
+        dt_ini: if p.dt_ini > 0.0 { p.dt_ini } else { h / cs0 },
+        dt_min: if p.dt_min > 0.0 {
+            p.dt_min
+        } else {
+            p.coef_dt_min * h / cs0
+        },
+        dt_fixed: p.dt_fixed.max(0.0),
+        rhop_out: p.rhop_out.map(|(a, b)| (a as f64, b as f64)),
+    }
+}
+
+/// What this WCSPH mode does not model yet; refuse clearly instead of running something else.
+pub fn check_supported(case: &Case) -> Result<(), String> {
+    if case.blocks.iter().any(|b| b.kind == BlockKind::Moving) {
+        return Err("moving boundaries (<motion>) are not supported by the WCSPH mode yet".into());
+    }
+    if case.blocks.iter().any(|b| b.kind == BlockKind::Floating) {
+        return Err("floating bodies are not supported by the WCSPH mode yet".into());
+    }
+    if case.params.boundary != 1 {
+        return Err(format!(
+            "Boundary={} (mDBC) is not supported by the WCSPH mode yet; only DBC (Boundary=1)",
+            case.params.boundary
+        ));
+    }
+    if !(case.b > 0.0 && case.gamma > 0.0 && case.rhop0 > 0.0 && case.h > 0.0) {
+        return Err(format!(
+            "invalid constants for WCSPH: b={}, gamma={}, rhop0={}, h={}",
+            case.b, case.gamma, case.rhop0, case.h
+        ));
+    }
+    if case.rhop.len() != case.pos.len() {
+        return Err("the case holds no initial density for every particle".into());
+    }
+    Ok(())
+}
+
+/// Messages about case settings that are read but not modelled (for Run.out).
+pub fn warnings(case: &Case) -> Vec<String> {
+    let mut w = Vec::new();
+    if case.params.shifting != 0 {
+        w.push(format!(
+            "Shifting={} is not implemented in the WCSPH mode and is ignored",
+            case.params.shifting
+        ));
+    }
+    if case.params.kernel == crate::sph::kernel::KernelKind::Cubic {
+        w.push("Cubic kernel: the tensile correction of DualSPHysics is not applied".into());
+    }
+    w
+}
+
+pub fn physics(case: &Case) -> WcsphPhysics {
+    WcsphPhysics {
+        dim2: case.data2d,
+        dp: case.dp,
+        rho0: case.rhop0,
+        b: case.b,
+        gamma: case.gamma,
+        gravity: case.gravity,
+        mass_bound: case.massbound,
+        mass_fluid: case.massfluid,
+        domain_min: case.map_pos_min,
+        domain_max: case.map_pos_max,
+    }
+}
+
+impl CpuWcsph {
+    /// Builds the solver for `case` (DBC: no generated dummies; the case density is the
+    /// initial density).
+    pub fn from_case(case: &Case, opts: WcsphOptions) -> Result<CpuWcsph, String> {
+        check_supported(case)?;
+        let kernel = Kernel::new(case.params.kernel, case.h, case.dim());
+        let p = Particles::from_case(case, &[]);
+        let rho: Vec<f64> = case.rhop.iter().map(|&r| r as f64).collect();
+        Ok(CpuWcsph::new(kernel, opts, physics(case), p, rho))
+    }
+}

@@ -1,0 +1,408 @@
+//! The WCSPH solver on the CPU (rayon), in DualSPHysics's stage order:
+//!
+//! ```text
+//! Verlet:      forces(n) → Δt → update → exclusions → forces(n+1) (cached for the next Δt)
+//! Symplectic:  forces(n) → predictor(Δt/2) → forces(n+½) → corrector(Δt) → exclusions
+//!              → forces(n+1); next Δt = min of the rule at n and n+½ (DualSPHysics)
+//! ```
+//!
+//! The forces of the current state are always cached, so [`CpuWcsph::next_dt`] is the
+//! DualSPHysics rule evaluated at the state `step` will start from, as in DualSPHysics (which
+//! computes Δt after the interaction of the step).
+
+use rayon::prelude::*;
+use std::time::Instant;
+
+use crate::isph::step::{StageTimes, StepError, StepReport};
+use crate::sph::grid::{dot, CellGrid, NeighbourList};
+use crate::sph::kernel::Kernel;
+use crate::sph::state::Particles;
+
+use super::dualsphysics_dt::{dt_clamped, DtInputs};
+use super::fourtakas_ddt::DensityDiffusion;
+use super::interaction::{self, SweepConstants, SweepMaxima, WcsphViscosity};
+use super::symplectic::SymplecticState;
+use super::tait_eos::TaitEos;
+use super::verlet::VerletState;
+
+/// `StepAlgorithm`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TimeStepping {
+    /// `StepAlgorithm=1` with `VerletSteps`.
+    Verlet { steps: u32 },
+    /// `StepAlgorithm=2`.
+    Symplectic,
+}
+
+/// Everything the WCSPH step needs from the case.
+#[derive(Clone, Debug)]
+pub struct WcsphOptions {
+    pub stepping: TimeStepping,
+    pub ddt: DensityDiffusion,
+    pub viscosity: WcsphViscosity,
+    pub visco_bound_factor: f64,
+    pub cfl: f64,
+    /// First Δt of Symplectic (DualSPHysics `DtIni`, default h/Cs0).
+    pub dt_ini: f64,
+    /// DualSPHysics `DtMin` (default CoefDtMin·h/Cs0).
+    pub dt_min: f64,
+    /// `DtFixed` (0 = variable).
+    pub dt_fixed: f64,
+    /// `RhopOutMin/Max`: fluid leaving this density range is excluded.
+    pub rhop_out: Option<(f64, f64)>,
+}
+
+/// Physical constants of the case.
+#[derive(Clone, Debug)]
+pub struct WcsphPhysics {
+    pub dim2: bool,
+    pub dp: f64,
+    pub rho0: f64,
+    pub b: f64,
+    pub gamma: f64,
+    pub gravity: [f64; 3],
+    pub mass_bound: f64,
+    pub mass_fluid: f64,
+    /// Simulation domain; fluid leaving it is excluded.
+    pub domain_min: [f64; 3],
+    pub domain_max: [f64; 3],
+}
+
+/// The CPU WCSPH solver: particle state (DBC: no dummies), density, and cached forces.
+pub struct CpuWcsph {
+    pub kernel: Kernel,
+    pub opts: WcsphOptions,
+    pub phys: WcsphPhysics,
+    pub eos: TaitEos,
+    /// Positions, velocities, Idp; `p.press` is the EOS pressure of `rho`.
+    pub p: Particles,
+    /// Density of every particle (same indexing as `p`).
+    pub rho: Vec<f64>,
+    pub time: f64,
+    pub nstep: u64,
+    /// Steps whose Δt was raised to DtMin (DualSPHysics "DtModif").
+    pub dt_modif: u64,
+    /// Fluid excluded so far for density out of RhopOutMin/Max, and for position.
+    pub n_out_rhop: u64,
+    pub n_out_pos: u64,
+    consts: SweepConstants,
+    verlet: VerletState,
+    sym: SymplecticState,
+    sym_dt: f64,
+    nl: NeighbourList,
+    ace: Vec<[f64; 3]>,
+    ar: Vec<f64>,
+    maxima: SweepMaxima,
+    vel_max: f64,
+    zero_div: Vec<f64>,
+}
+
+/// Keeps `v[i]` where `keep[i]`.
+pub(crate) fn retain_by<T>(v: &mut Vec<T>, keep: &[bool]) {
+    let mut it = keep.iter();
+    v.retain(|_| *it.next().unwrap_or(&true));
+}
+
+impl CpuWcsph {
+    /// `rho` must have one entry per particle of `p`.
+    pub fn new(
+        kernel: Kernel,
+        opts: WcsphOptions,
+        phys: WcsphPhysics,
+        p: Particles,
+        rho: Vec<f64>,
+    ) -> CpuWcsph {
+        let eos = TaitEos::new(phys.b, phys.gamma, phys.rho0);
+        let consts = SweepConstants {
+            eos,
+            cs0: eos.cs0(),
+            mass_bound: phys.mass_bound,
+            mass_fluid: phys.mass_fluid,
+            viscosity: opts.viscosity,
+            visco_bound_factor: opts.visco_bound_factor,
+            ddt: opts.ddt,
+            gravity: phys.gravity,
+        };
+        let mut rho = rho;
+        rho.resize(p.len(), phys.rho0);
+        let steps = match opts.stepping {
+            TimeStepping::Verlet { steps } => steps,
+            TimeStepping::Symplectic => 1,
+        };
+        let mut s = CpuWcsph {
+            verlet: VerletState::new(&p.vel, &rho, steps),
+            sym: SymplecticState::default(),
+            sym_dt: opts.dt_ini,
+            kernel,
+            opts,
+            phys,
+            eos,
+            p,
+            rho,
+            time: 0.0,
+            nstep: 0,
+            dt_modif: 0,
+            n_out_rhop: 0,
+            n_out_pos: 0,
+            consts,
+            nl: NeighbourList::default(),
+            ace: Vec::new(),
+            ar: Vec::new(),
+            maxima: SweepMaxima::default(),
+            vel_max: 0.0,
+            zero_div: Vec::new(),
+        };
+        s.interact();
+        s
+    }
+
+    /// Reference speed of sound Cs0.
+    pub fn cs0(&self) -> f64 {
+        self.consts.cs0
+    }
+
+    /// Density of each particle (write it as `Rhop`).
+    pub fn density(&self) -> &[f64] {
+        &self.rho
+    }
+
+    /// Pressure of each particle (the EOS of [`density`](Self::density)).
+    pub fn pressure(&self) -> &[f64] {
+        &self.p.press
+    }
+
+    /// WCSPH has no position divergence; zeros, for writers that expect the array.
+    pub fn div_pos(&self) -> &[f64] {
+        &self.zero_div
+    }
+
+    /// Acceleration (gravity excluded) and dρ/dt of the current state.
+    pub fn forces(&self) -> (&[[f64; 3]], &[f64]) {
+        (&self.ace, &self.ar)
+    }
+
+    /// Max |v|, max |f| and the viscous max of the current state.
+    pub fn maxima(&self) -> (f64, f64, f64) {
+        (self.vel_max, self.maxima.ace_max, self.maxima.visc_dt)
+    }
+
+    fn dt_inputs(&self) -> DtInputs {
+        DtInputs {
+            h: self.kernel.h,
+            cfl: self.opts.cfl,
+            cs0: self.consts.cs0,
+            ace_max: self.maxima.ace_max,
+            vel_max: self.vel_max,
+            visc_dt: self.maxima.visc_dt,
+        }
+    }
+
+    /// DualSPHysics's Δt rule at the current state (Verlet), or the Δt carried over from the
+    /// last step (Symplectic, `DtIni` at the start).
+    pub fn next_dt(&self) -> f64 {
+        match self.opts.stepping {
+            TimeStepping::Verlet { .. } => {
+                dt_clamped(&self.dt_inputs(), self.opts.dt_min, self.opts.dt_fixed).0
+            }
+            TimeStepping::Symplectic => {
+                if self.opts.dt_fixed > 0.0 {
+                    self.opts.dt_fixed
+                } else {
+                    self.sym_dt.max(self.opts.dt_min)
+                }
+            }
+        }
+    }
+
+    /// EOS, neighbour list and force sweep at the current positions.
+    fn interact(&mut self) -> f64 {
+        let t0 = Instant::now();
+        let eos = self.eos;
+        self.p
+            .press
+            .par_iter_mut()
+            .zip(self.rho.par_iter())
+            .for_each(|(p, &r)| *p = eos.pressure(r));
+        let rad = self.kernel.support;
+        let grid = CellGrid::build(&self.p.pos, rad, self.phys.dim2);
+        self.nl = grid.neighbours(&self.p.pos, rad);
+        let tn = t0.elapsed().as_secs_f64();
+        self.maxima = interaction::sweep(
+            &self.kernel,
+            &self.consts,
+            self.p.n_bound,
+            &self.p.pos,
+            &self.p.vel,
+            &self.rho,
+            &self.p.press,
+            &self.nl,
+            &mut self.ace,
+            &mut self.ar,
+        );
+        let nb = self.p.n_bound;
+        self.vel_max = self.p.vel[nb..]
+            .par_iter()
+            .map(|v| dot(v, v))
+            .reduce(|| 0.0, f64::max)
+            .sqrt();
+        tn
+    }
+
+    /// Advances the state by one step of length `dt` (use [`next_dt`](Self::next_dt)).
+    pub fn step(&mut self, dt: f64) -> Result<StepReport, StepError> {
+        let mut rep = StepReport {
+            dt,
+            ..Default::default()
+        };
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(StepError::NonFinite {
+                stage: "time step",
+                idp: u32::MAX,
+            });
+        }
+        if dt <= self.opts.dt_min && self.opts.dt_fixed <= 0.0 {
+            self.dt_modif += 1;
+        }
+        let nb = self.p.n_bound;
+        let g = self.phys.gravity;
+        let rho0 = self.phys.rho0;
+        let t0 = Instant::now();
+        let mut t_nl = 0.0;
+        match self.opts.stepping {
+            TimeStepping::Verlet { .. } => {
+                self.verlet.advance(
+                    nb,
+                    dt,
+                    g,
+                    rho0,
+                    &mut self.p.pos,
+                    &mut self.p.vel,
+                    &mut self.rho,
+                    &self.ace,
+                    &self.ar,
+                );
+            }
+            TimeStepping::Symplectic => {
+                let dt_p = dt_clamped(&self.dt_inputs(), self.opts.dt_min, 0.0).0;
+                self.sym.predictor(
+                    nb,
+                    dt,
+                    g,
+                    rho0,
+                    &mut self.p.pos,
+                    &mut self.p.vel,
+                    &mut self.rho,
+                    &self.ace,
+                    &self.ar,
+                );
+                t_nl += self.interact();
+                let dt_c = dt_clamped(&self.dt_inputs(), self.opts.dt_min, 0.0).0;
+                self.sym.corrector(
+                    nb,
+                    dt,
+                    g,
+                    rho0,
+                    &mut self.p.pos,
+                    &mut self.p.vel,
+                    &mut self.rho,
+                    &self.ace,
+                    &self.ar,
+                );
+                self.sym_dt = dt_p.min(dt_c);
+            }
+        }
+        let t1 = Instant::now();
+        rep.excluded = self.exclude()?;
+        let t2 = Instant::now();
+        t_nl += self.interact();
+        let t3 = Instant::now();
+        rep.max_speed = self.vel_max;
+        rep.max_accel = self.maxima.ace_max;
+        let total_interact = (t3 - t2).as_secs_f64()
+            + if matches!(self.opts.stepping, TimeStepping::Symplectic) {
+                (t1 - t0).as_secs_f64()
+            } else {
+                0.0
+            };
+        rep.timings = StageTimes {
+            neighbours: t_nl,
+            sweeps: (total_interact - t_nl).max(0.0),
+            correct: (t1 - t0).as_secs_f64().min(total_interact),
+            shift: (t2 - t1).as_secs_f64(),
+            ..Default::default()
+        };
+        self.time += dt;
+        self.nstep += 1;
+        Ok(rep)
+    }
+
+    /// Excludes fluid whose density left RhopOutMin/Max or whose position left the domain
+    /// (DualSPHysics's exclusion motives); non-finite states are an error.
+    fn exclude(&mut self) -> Result<Vec<(u32, [f64; 3], [f64; 3])>, StepError> {
+        let nb = self.p.n_bound;
+        let n = self.p.len();
+        let (lo, hi) = (self.phys.domain_min, self.phys.domain_max);
+        let axes: &[usize] = if self.phys.dim2 { &[0, 2] } else { &[0, 1, 2] };
+        let rhop = self.opts.rhop_out;
+        // 0 keep, 1 density, 2 position, 3 non-finite.
+        let flags: Vec<u8> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let (r, v, d) = (&self.p.pos[i], &self.p.vel[i], self.rho[i]);
+                if !(d.is_finite() && r.iter().chain(v.iter()).all(|x| x.is_finite())) {
+                    return 3;
+                }
+                if i < nb {
+                    return 0;
+                }
+                if let Some((a, b)) = rhop {
+                    if d < a || d > b {
+                        return 1;
+                    }
+                }
+                if axes.iter().any(|&a| r[a] < lo[a] || r[a] > hi[a]) {
+                    return 2;
+                }
+                0
+            })
+            .collect();
+        if let Some(i) = flags.iter().position(|&f| f == 3) {
+            return Err(StepError::NonFinite {
+                stage: if i < nb {
+                    "boundary density"
+                } else {
+                    "fluid update"
+                },
+                idp: self.p.idp[i],
+            });
+        }
+        if flags.iter().all(|&f| f == 0) {
+            return Ok(Vec::new());
+        }
+        let mut gone = Vec::new();
+        let keep: Vec<bool> = flags.iter().map(|&f| f == 0).collect();
+        for (i, &f) in flags.iter().enumerate() {
+            match f {
+                1 => self.n_out_rhop += 1,
+                2 => self.n_out_pos += 1,
+                _ => continue,
+            }
+            gone.push((self.p.idp[i], self.p.pos[i], self.p.vel[i]));
+        }
+        let p = &mut self.p;
+        retain_by(&mut p.pos, &keep);
+        retain_by(&mut p.vel, &keep);
+        retain_by(&mut p.press, &keep);
+        retain_by(&mut p.idp, &keep);
+        retain_by(&mut p.block, &keep);
+        retain_by(&mut p.excluded, &keep);
+        retain_by(&mut self.rho, &keep);
+        self.verlet.retain(&keep);
+        Ok(gone)
+    }
+
+    /// Total mass of the fluid still in the run.
+    pub fn fluid_mass(&self) -> f64 {
+        self.p.n_fluid() as f64 * self.phys.mass_fluid
+    }
+}
