@@ -12,6 +12,7 @@
 //! Formulation as in Domínguez et al. (2022), "DualSPHysics: from fluid dynamics to
 //! multiphysics problems", Comp. Part. Mech. 9, 867–895.
 
+pub mod cases;
 pub mod dualsphysics_dt;
 pub mod fourtakas_ddt;
 pub mod interaction;

@@ -14,6 +14,7 @@
 
 /// Coefficient `m_j Π_ij` of the pair, to be multiplied by ∇_i W_ij and subtracted from a_i.
 /// `vr` = v_ij·r_ij, `r2` = |r_ij|².
+#[allow(clippy::too_many_arguments)]
 #[inline]
 pub fn pair_coefficient(
     alpha: f64,

@@ -16,6 +16,8 @@ pub trait Solver {
     /// The particles' real density, where the model evolves one (WCSPH); `None` for ISPH,
     /// whose density is ρ0.
     fn density(&self) -> Option<&[f64]>;
+    /// Sets the clock (restarts).
+    fn set_time(&mut self, time: f64, nstep: u64);
 }
 
 impl Solver for CpuIsph {
@@ -40,6 +42,10 @@ impl Solver for CpuIsph {
     fn density(&self) -> Option<&[f64]> {
         None
     }
+    fn set_time(&mut self, time: f64, nstep: u64) {
+        self.time = time;
+        self.nstep = nstep;
+    }
 }
 
 impl Solver for CpuWcsph {
@@ -63,5 +69,9 @@ impl Solver for CpuWcsph {
     }
     fn density(&self) -> Option<&[f64]> {
         Some(CpuWcsph::density(self))
+    }
+    fn set_time(&mut self, time: f64, nstep: u64) {
+        self.time = time;
+        self.nstep = nstep;
     }
 }

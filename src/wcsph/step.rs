@@ -90,12 +90,19 @@ pub struct CpuWcsph {
     sym: SymplecticState,
     sym_dt: f64,
     nl: NeighbourList,
+    /// Positions at the last neighbour-list build (the list holds pairs within support + skin,
+    /// so it stays complete until some particle has moved skin/2).
+    nl_pos: Vec<[f64; 3]>,
+    nl_valid: bool,
     ace: Vec<[f64; 3]>,
     ar: Vec<f64>,
     maxima: SweepMaxima,
     vel_max: f64,
     zero_div: Vec<f64>,
 }
+
+/// An excluded particle: Idp, position, velocity (for PartOut).
+pub type Excluded = (u32, [f64; 3], [f64; 3]);
 
 /// Keeps `v[i]` where `keep[i]`.
 pub(crate) fn retain_by<T>(v: &mut Vec<T>, keep: &[bool]) {
@@ -146,6 +153,8 @@ impl CpuWcsph {
             n_out_pos: 0,
             consts,
             nl: NeighbourList::default(),
+            nl_pos: Vec::new(),
+            nl_valid: false,
             ace: Vec::new(),
             ar: Vec::new(),
             maxima: SweepMaxima::default(),
@@ -214,8 +223,9 @@ impl CpuWcsph {
         }
     }
 
-    /// EOS, neighbour list and force sweep at the current positions.
-    fn interact(&mut self) -> f64 {
+    /// EOS, neighbour list and force sweep at the current positions; returns the seconds
+    /// spent on (neighbours, sweep).
+    fn interact(&mut self) -> (f64, f64) {
         let t0 = Instant::now();
         let eos = self.eos;
         self.p
@@ -223,10 +233,8 @@ impl CpuWcsph {
             .par_iter_mut()
             .zip(self.rho.par_iter())
             .for_each(|(p, &r)| *p = eos.pressure(r));
-        let rad = self.kernel.support;
-        let grid = CellGrid::build(&self.p.pos, rad, self.phys.dim2);
-        self.nl = grid.neighbours(&self.p.pos, rad);
-        let tn = t0.elapsed().as_secs_f64();
+        self.update_neighbours();
+        let t1 = Instant::now();
         self.maxima = interaction::sweep(
             &self.kernel,
             &self.consts,
@@ -245,7 +253,35 @@ impl CpuWcsph {
             .map(|v| dot(v, v))
             .reduce(|| 0.0, f64::max)
             .sqrt();
-        tn
+        ((t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64())
+    }
+
+    /// Skin of the neighbour list: the pair set within the support is exactly DualSPHysics's
+    /// (which rebuilds its cells every step); the skin only saves rebuilds.
+    fn skin(&self) -> f64 {
+        0.2 * self.phys.dp
+    }
+
+    fn update_neighbours(&mut self) {
+        let half = 0.5 * self.skin();
+        let stale = !self.nl_valid
+            || self.nl_pos.len() != self.p.len()
+            || self
+                .p
+                .pos
+                .par_iter()
+                .zip(self.nl_pos.par_iter())
+                .any(|(a, b)| {
+                    let d = crate::sph::grid::sub(a, b);
+                    dot(&d, &d) > half * half
+                });
+        if stale {
+            let rad = self.kernel.support + self.skin();
+            let grid = CellGrid::build(&self.p.pos, rad, self.phys.dim2);
+            self.nl = grid.neighbours(&self.p.pos, rad);
+            self.nl_pos.clone_from(&self.p.pos);
+            self.nl_valid = true;
+        }
     }
 
     /// Advances the state by one step of length `dt` (use [`next_dt`](Self::next_dt)).
@@ -266,8 +302,12 @@ impl CpuWcsph {
         let nb = self.p.n_bound;
         let g = self.phys.gravity;
         let rho0 = self.phys.rho0;
+        let mut times = StageTimes::default();
+        let add = |t: &mut StageTimes, (n, w): (f64, f64)| {
+            t.neighbours += n;
+            t.sweeps += w;
+        };
         let t0 = Instant::now();
-        let mut t_nl = 0.0;
         match self.opts.stepping {
             TimeStepping::Verlet { .. } => {
                 self.verlet.advance(
@@ -295,7 +335,8 @@ impl CpuWcsph {
                     &self.ace,
                     &self.ar,
                 );
-                t_nl += self.interact();
+                let ti = self.interact();
+                add(&mut times, ti);
                 let dt_c = dt_clamped(&self.dt_inputs(), self.opts.dt_min, 0.0).0;
                 self.sym.corrector(
                     nb,
@@ -312,25 +353,17 @@ impl CpuWcsph {
             }
         }
         let t1 = Instant::now();
+        let t_mid_interaction = times.neighbours + times.sweeps;
         rep.excluded = self.exclude()?;
         let t2 = Instant::now();
-        t_nl += self.interact();
-        let t3 = Instant::now();
+        let ti = self.interact();
+        add(&mut times, ti);
         rep.max_speed = self.vel_max;
         rep.max_accel = self.maxima.ace_max;
-        let total_interact = (t3 - t2).as_secs_f64()
-            + if matches!(self.opts.stepping, TimeStepping::Symplectic) {
-                (t1 - t0).as_secs_f64()
-            } else {
-                0.0
-            };
-        rep.timings = StageTimes {
-            neighbours: t_nl,
-            sweeps: (total_interact - t_nl).max(0.0),
-            correct: (t1 - t0).as_secs_f64().min(total_interact),
-            shift: (t2 - t1).as_secs_f64(),
-            ..Default::default()
-        };
+        // The integrator and exclusion take the "correct"/"shift" slots of the ISPH stages.
+        times.correct = (t1 - t0).as_secs_f64() - t_mid_interaction;
+        times.shift = (t2 - t1).as_secs_f64();
+        rep.timings = times;
         self.time += dt;
         self.nstep += 1;
         Ok(rep)
@@ -338,7 +371,7 @@ impl CpuWcsph {
 
     /// Excludes fluid whose density left RhopOutMin/Max or whose position left the domain
     /// (DualSPHysics's exclusion motives); non-finite states are an error.
-    fn exclude(&mut self) -> Result<Vec<(u32, [f64; 3], [f64; 3])>, StepError> {
+    fn exclude(&mut self) -> Result<Vec<Excluded>, StepError> {
         let nb = self.p.n_bound;
         let n = self.p.len();
         let (lo, hi) = (self.phys.domain_min, self.phys.domain_max);
@@ -398,6 +431,7 @@ impl CpuWcsph {
         retain_by(&mut p.excluded, &keep);
         retain_by(&mut self.rho, &keep);
         self.verlet.retain(&keep);
+        self.nl_valid = false;
         Ok(gone)
     }
 

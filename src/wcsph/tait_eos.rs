@@ -57,8 +57,15 @@ impl TaitEos {
     #[inline]
     pub fn hydrostatic_drho(&self, g_dot_rij: f64) -> f64 {
         // ρ0 g·r_ij is the hydrostatic p_i − p_j (positive when i is deeper).
-        let x = 1.0 + self.rho0 * g_dot_rij / self.b;
-        self.rho0 * (x.max(1e-12).powf(self.inv_gamma) - 1.0)
+        let x = self.rho0 * g_dot_rij / self.b;
+        if x.abs() < 1e-3 {
+            // (1+x)^a − 1 by its series: |x| ≤ ρ0 g 2h / B ≈ 5e-4 in practice, and the cubic
+            // truncation error (< x⁴ ≈ 1e-12) is far below f64 round-off of the powf form.
+            let a = self.inv_gamma;
+            self.rho0 * x * (a + x * (a * (a - 1.0) / 2.0 + x * (a * (a - 1.0) * (a - 2.0) / 6.0)))
+        } else {
+            self.rho0 * ((1.0 + x).max(1e-12).powf(self.inv_gamma) - 1.0)
+        }
     }
 }
 
@@ -80,5 +87,10 @@ mod tests {
         let exact = e.density(1000.0 * 9.81) - 1000.0;
         assert!((d - exact).abs() < 1e-9, "{d} vs {exact}");
         assert!(d > 0.0);
+        // Series and powf branches agree at small arguments.
+        let x = 0.9e-3 * e.b / 1000.0;
+        let series = e.hydrostatic_drho(x);
+        let exact = 1000.0 * ((1.0f64 + 0.9e-3).powf(1.0 / 7.0) - 1.0);
+        assert!((series - exact).abs() < 1e-10, "{series} vs {exact}");
     }
 }

@@ -3,102 +3,11 @@
 
 use std::path::PathBuf;
 
-use crate::case::{BlockKind, Case, MkBlock, RunParameters, Viscosity};
+use crate::case::Case;
 
+use super::cases::gencase_tank_2d;
 use super::setup::options_for;
 use super::step::CpuWcsph;
-
-/// A GenCase-like 2-D tank `w` × `wall_h` holding a fluid box `col_w` × `depth` at the left
-/// wall, on a dp lattice in the x–z plane, with DualSPHysics's constants (coefh 1, h =
-/// sqrt(2) dp, coefsound 20, γ 7) and the CaseDambreakVal2D parameters (Verlet 40, Wendland,
-/// artificial α 0.02, Fourtakas DDT 0.1, CFL 0.2).
-pub fn gencase_tank_2d(w: f64, col_w: f64, depth: f64, wall_h: f64, dp: f64) -> Case {
-    let nx = (w / dp).round() as i64;
-    let nc = (col_w / dp).round() as i64;
-    let nz = (wall_h / dp).round() as i64;
-    let nd = (depth / dp).round() as i64;
-    let mut pos = Vec::new();
-    for i in 0..=nx {
-        for k in 0..=nz {
-            if k == 0 || i == 0 || i == nx {
-                pos.push([i as f64 * dp, 0.0, k as f64 * dp]);
-            }
-        }
-    }
-    let nb = pos.len();
-    for i in 1..=nc.min(nx - 1) {
-        for k in 1..=nd {
-            pos.push([i as f64 * dp, 0.0, k as f64 * dp]);
-        }
-    }
-    let np = pos.len();
-    let rhop0 = 1000.0;
-    let g = 9.81;
-    let gamma = 7.0;
-    let hswl = (nd - 1) as f64 * dp;
-    let cs0 = 20.0 * (g * hswl).sqrt();
-    let b = cs0 * cs0 * rhop0 / gamma;
-    let ztop = nd as f64 * dp;
-    let rhop: Vec<f32> = (0..np)
-        .map(|i| {
-            if i < nb {
-                rhop0 as f32
-            } else {
-                (rhop0 * (1.0 + rhop0 * g * (ztop - pos[i][2]) / b).powf(1.0 / gamma)) as f32
-            }
-        })
-        .collect();
-    let mass = rhop0 * dp * dp;
-    let h = std::f64::consts::SQRT_2 * dp;
-    Case {
-        name: "WcsphTank2D".into(),
-        data2d: true,
-        data2d_posy: 0.0,
-        gravity: [0.0, 0.0, -g],
-        rhop0,
-        dp,
-        h,
-        b,
-        gamma,
-        cfl: 0.2,
-        massbound: mass,
-        massfluid: mass,
-        blocks: vec![
-            MkBlock {
-                kind: BlockKind::Fixed,
-                mktype: 0,
-                mk: 10,
-                begin: 0,
-                count: nb as u32,
-                refmotion: None,
-            },
-            MkBlock {
-                kind: BlockKind::Fluid,
-                mktype: 0,
-                mk: 1,
-                begin: nb as u32,
-                count: (np - nb) as u32,
-                refmotion: None,
-            },
-        ],
-        params: RunParameters {
-            viscosity: Viscosity::Artificial { alpha: 0.02 },
-            density_dt: 2,
-            density_dt_value: 0.1,
-            step_algorithm: 1,
-            verlet_steps: 40,
-            ..Default::default()
-        },
-        idp: (0..np as u32).collect(),
-        pos,
-        vel: vec![[0.0; 3]; np],
-        rhop,
-        case_pos_min: [0.0, 0.0, 0.0],
-        case_pos_max: [w, 0.0, wall_h],
-        map_pos_min: [-0.05 * h, 0.0, -0.05 * h],
-        map_pos_max: [w + 0.05 * h, 0.0, 1.5 * wall_h],
-    }
-}
 
 fn shared(rel: &str) -> PathBuf {
     std::env::var("ISPH_SHARED")
@@ -120,10 +29,13 @@ pub fn dsph_front() -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Largest x of fluid with z < 0.03 m (the `front_max` definition of the fixture).
+/// Largest x of fluid with z < 0.03 m (the `front_max` definition of the fixture, 3 dp at
+/// dp = 0.01), or z < 3 dp at coarser spacings: the DBC gap (≈ h) alone lifts the first row
+/// to about 0.03 m at dp = 0.02.
 pub fn front(s: &CpuWcsph) -> f64 {
+    let zmax = 0.03f64.max(3.0 * s.phys.dp);
     (s.p.n_bound..s.p.len())
-        .filter(|&i| s.p.pos[i][2] < 0.03)
+        .filter(|&i| s.p.pos[i][2] < zmax)
         .map(|i| s.p.pos[i][0])
         .fold(f64::NEG_INFINITY, f64::max)
 }
@@ -219,4 +131,67 @@ fn hydrostatic_column_settles_to_rho0_g_depth() {
         "surface drift {mean_top}"
     );
     assert!(umax < 0.02 * vref, "spurious speed {umax}");
+}
+
+/// Allowed |front − DualSPHysics| (see the dam-break test).
+const TOL_FRONT_M: f64 = 0.05;
+
+fn interp(tab: &[(f64, f64)], t: f64) -> f64 {
+    match tab.iter().position(|r| r.0 >= t) {
+        Some(0) => tab[0].1,
+        Some(k) => {
+            let (a, b) = (tab[k - 1], tab[k]);
+            a.1 + (b.1 - a.1) * (t - a.0) / (b.0 - a.0)
+        }
+        None => tab.last().map(|r| r.1).unwrap_or(f64::NAN),
+    }
+}
+
+/// The 2-D dam break (CaseDambreakVal2D geometry and parameters, GenCase-like at dp = 0.02)
+/// against the real DualSPHysics 5.4 front at dp = 0.01, up to t = 0.4 s (front at 2.36 m),
+/// and mass conservation on the way (no exclusion before the impact, fluid volume Σ m/ρ within
+/// 0.5 %: weak compressibility allows ~0.1 % at c0 = 20 √(gH)).
+///
+/// Tolerance basis: our own WCSPH run at dp = 0.02 differs from our run at dp = 0.01 (real
+/// GenCase input, which matches DualSPHysics to < 3 mm up to t = 0.4 s) by up to SPREAD m in
+/// this window (tools/validate_wcsph_dambreak.sh with and without `--dp 0.02`); the check
+/// allows 1.5 × that spread plus one dp.
+#[test]
+fn dambreak_2d_front_follows_dualsphysics() {
+    let reference = dsph_front();
+    let case = super::cases::dambreak_val2d(0.02);
+    let mut s = solver(&case);
+    let nb = s.p.n_bound;
+    let n0 = s.p.n_fluid();
+    let vol = |s: &CpuWcsph| -> f64 { s.rho[nb..].iter().map(|r| s.phys.mass_fluid / r).sum() };
+    let vol0 = vol(&s);
+    let mut next = 0.05;
+    let mut worst = 0.0f64;
+    while s.time < 0.4 {
+        let dt = s.next_dt();
+        s.step(dt).expect("step");
+        if s.time >= next {
+            let f = front(&s);
+            let r = interp(&reference, s.time);
+            eprintln!(
+                "t {:.4} front {f:.4} dsph {r:.4} diff {:+.4}",
+                s.time,
+                f - r
+            );
+            worst = worst.max((f - r).abs());
+            next += 0.05;
+        }
+    }
+    let dv = vol(&s) / vol0 - 1.0;
+    eprintln!("max |front - dsph| = {worst:.4} m, volume change {dv:+.3e}");
+    assert_eq!(
+        s.p.n_fluid(),
+        n0,
+        "no fluid may be excluded before the impact"
+    );
+    assert!(dv.abs() < 5e-3, "fluid volume changed by {dv}");
+    assert!(
+        worst < TOL_FRONT_M,
+        "front differs from DualSPHysics by {worst} m"
+    );
 }

@@ -1,0 +1,106 @@
+//! Small GenCase-like 2-D cases for tests and validation at any dp (the real GenCase output
+//! of CaseDambreakVal2D exists only at dp = 0.01).
+
+use crate::case::{BlockKind, Case, MkBlock, RunParameters, Viscosity};
+
+/// A GenCase-like 2-D tank `w` × `wall_h` holding a fluid box `col_w` × `depth` at the left
+/// wall, on a dp lattice in the x–z plane, with DualSPHysics's constants (coefh 1, h =
+/// sqrt(2) dp, coefsound 20, γ 7) and the CaseDambreakVal2D parameters (Verlet 40, Wendland,
+/// artificial α 0.02, Fourtakas DDT 0.1, CFL 0.2).
+pub fn gencase_tank_2d(w: f64, col_w: f64, depth: f64, wall_h: f64, dp: f64) -> Case {
+    let nx = (w / dp).round() as i64;
+    let nc = (col_w / dp).round() as i64;
+    let nz = (wall_h / dp).round() as i64;
+    let nd = (depth / dp).round() as i64;
+    let mut pos = Vec::new();
+    for i in 0..=nx {
+        for k in 0..=nz {
+            if k == 0 || i == 0 || i == nx {
+                pos.push([i as f64 * dp, 0.0, k as f64 * dp]);
+            }
+        }
+    }
+    let nb = pos.len();
+    for i in 1..=nc.min(nx - 1) {
+        for k in 1..=nd {
+            pos.push([i as f64 * dp, 0.0, k as f64 * dp]);
+        }
+    }
+    let np = pos.len();
+    let rhop0 = 1000.0;
+    let g = 9.81;
+    let gamma = 7.0;
+    let hswl = (nd - 1) as f64 * dp;
+    let cs0 = 20.0 * (g * hswl).sqrt();
+    let b = cs0 * cs0 * rhop0 / gamma;
+    let ztop = nd as f64 * dp;
+    let rhop: Vec<f32> = (0..np)
+        .map(|i| {
+            if i < nb {
+                rhop0 as f32
+            } else {
+                (rhop0 * (1.0 + rhop0 * g * (ztop - pos[i][2]) / b).powf(1.0 / gamma)) as f32
+            }
+        })
+        .collect();
+    let mass = rhop0 * dp * dp;
+    let h = std::f64::consts::SQRT_2 * dp;
+    Case {
+        name: "WcsphTank2D".into(),
+        data2d: true,
+        data2d_posy: 0.0,
+        gravity: [0.0, 0.0, -g],
+        rhop0,
+        dp,
+        h,
+        b,
+        gamma,
+        cfl: 0.2,
+        massbound: mass,
+        massfluid: mass,
+        blocks: vec![
+            MkBlock {
+                kind: BlockKind::Fixed,
+                mktype: 0,
+                mk: 10,
+                begin: 0,
+                count: nb as u32,
+                refmotion: None,
+            },
+            MkBlock {
+                kind: BlockKind::Fluid,
+                mktype: 0,
+                mk: 1,
+                begin: nb as u32,
+                count: (np - nb) as u32,
+                refmotion: None,
+            },
+        ],
+        params: RunParameters {
+            viscosity: Viscosity::Artificial { alpha: 0.02 },
+            density_dt: 2,
+            density_dt_value: 0.1,
+            step_algorithm: 1,
+            verlet_steps: 40,
+            ..Default::default()
+        },
+        idp: (0..np as u32).collect(),
+        pos,
+        vel: vec![[0.0; 3]; np],
+        rhop,
+        case_pos_min: [0.0, 0.0, 0.0],
+        case_pos_max: [w, 0.0, wall_h],
+        map_pos_min: [-0.05 * h, 0.0, -0.05 * h],
+        map_pos_max: [w + 0.05 * h, 0.0, 1.5 * wall_h],
+    }
+}
+
+/// CaseDambreakVal2D (a 1 m × 2 m column in a 4 m × 3 m tank) at spacing `dp`, with the
+/// domain top of DualSPHysics's `<simulationdomain>` (+50 % in z).
+pub fn dambreak_val2d(dp: f64) -> Case {
+    let mut c = gencase_tank_2d(4.0, 1.0, 2.0, 3.0, dp);
+    c.name = "CaseDambreakVal2D".into();
+    c.params.time_max = 2.0;
+    c.params.time_out = 0.01;
+    c
+}
