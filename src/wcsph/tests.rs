@@ -134,7 +134,7 @@ fn hydrostatic_column_settles_to_rho0_g_depth() {
 }
 
 /// Allowed |front − DualSPHysics| (see the dam-break test).
-const TOL_FRONT_M: f64 = 0.05;
+const TOL_FRONT_M: f64 = 0.04;
 
 fn interp(tab: &[(f64, f64)], t: f64) -> f64 {
     match tab.iter().position(|r| r.0 >= t) {
@@ -153,9 +153,10 @@ fn interp(tab: &[(f64, f64)], t: f64) -> f64 {
 /// 0.5 %: weak compressibility allows ~0.1 % at c0 = 20 √(gH)).
 ///
 /// Tolerance basis: our own WCSPH run at dp = 0.02 differs from our run at dp = 0.01 (real
-/// GenCase input, which matches DualSPHysics to < 3 mm up to t = 0.4 s) by up to SPREAD m in
-/// this window (tools/validate_wcsph_dambreak.sh with and without `--dp 0.02`); the check
-/// allows 1.5 × that spread plus one dp.
+/// GenCase input, which itself matches DualSPHysics to ≤ 4.8 mm up to t = 0.4 s and ≤ 7.5 mm
+/// up to 0.75 s) by up to 0.028 m in this window (measured with
+/// tools/validate_wcsph_dambreak.sh with and without `--dp 0.02`; the coarse front lags). The
+/// check allows 1.5 × that resolution spread, 0.04 m (2 dp).
 #[test]
 fn dambreak_2d_front_follows_dualsphysics() {
     let reference = dsph_front();
