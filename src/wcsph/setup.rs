@@ -105,3 +105,46 @@ impl CpuWcsph {
         Ok(CpuWcsph::new(kernel, opts, physics(case), p, rho))
     }
 }
+
+/// Run.out lines describing the WCSPH configuration, in DualSPHysics's wording, followed by
+/// the [`warnings`].
+pub fn log_lines(case: &Case, opts: &WcsphOptions) -> Vec<String> {
+    let mut l = vec![match opts.stepping {
+        TimeStepping::Verlet { steps } => {
+            format!("StepAlgorithm=\"Verlet\"\n  VerletSteps={steps}")
+        }
+        TimeStepping::Symplectic => "StepAlgorithm=\"Symplectic\"".to_string(),
+    }];
+    l.push("Boundary=\"DBC\"".into());
+    l.push(format!("Kernel=\"{:?}\"", case.params.kernel));
+    l.push(match opts.viscosity {
+        WcsphViscosity::Artificial { alpha } => {
+            format!("Viscosity=\"Artificial\"\n  Visco={alpha}")
+        }
+        WcsphViscosity::Laminar { nu } => format!("Viscosity=\"Laminar\"\n  Visco={nu}"),
+    });
+    l.push(format!("  ViscoBoundFactor={}", opts.visco_bound_factor));
+    l.push(format!("DensityDiffusion=\"{}\"", opts.ddt.name()));
+    if opts.ddt != DensityDiffusion::None {
+        l.push(format!("  DensityDiffusionValue={}", opts.ddt.delta()));
+    }
+    l.push("Shifting=\"None\"".into());
+    l.push(format!("CteB={}", case.b));
+    l.push(format!("Gamma={}", case.gamma));
+    l.push(format!("RhopZero={}", case.rhop0));
+    l.push(format!("Cs0={}", case.cs0()));
+    l.push(format!("CFLnumber={}", opts.cfl));
+    l.push(format!("DtIni={}", opts.dt_ini));
+    l.push(format!("DtMin={}", opts.dt_min));
+    if opts.dt_fixed > 0.0 {
+        l.push(format!("DtFixed={}", opts.dt_fixed));
+    }
+    match opts.rhop_out {
+        Some((a, b)) => l.push(format!("RhopOut=True\nRhopOutMin={a}\nRhopOutMax={b}")),
+        None => l.push("RhopOut=False".into()),
+    }
+    for w in warnings(case) {
+        l.push(format!("*** WARNING: {w}"));
+    }
+    l
+}

@@ -251,4 +251,10 @@ fn unsupported_cases_are_refused() {
     let case = super::cases::dambreak_val2d(0.1);
     let mut s = solver(&case);
     assert!(s.step(f64::NAN).is_err());
+    let log = super::setup::log_lines(&case, &options_for(&case)).join("\n");
+    assert!(
+        log.contains("DensityDiffusion=\"Fourtakas et al 2019 (inner)\""),
+        "{log}"
+    );
+    assert!(log.contains("VerletSteps=40"), "{log}");
 }
