@@ -130,6 +130,7 @@ pub fn write_case(gc: &GeneratedCase, out: &Path) -> io::Result<()> {
         vel: gc.vel.clone(),
         rhop: gc.rhop.clone(),
         bound_nor: None,
+        extra: Vec::new(),
     };
     io::write_atomic(&with_ext(out, "xml"), gc.case_xml.as_bytes())?;
     bi4.write(&with_ext(out, "bi4"))

@@ -25,6 +25,7 @@ ISPH options (ours):
   -isph_slip:wall|noslip|freeslip     wall velocity seen by the fluid (default from SlipMode)
   -isph_solver:bicgstab|gmres  -isph_precond:jacobi|amg|auto  -isph_tol:<t> -isph_maxiter:<n>
   -isph_dt:<dt>         fixed time step
+  -wcsph                run DualSPHysics's weakly compressible scheme instead (comparisons)
   -quiet -noprogress
 ";
 
@@ -179,6 +180,7 @@ pub fn parse(argv: &[String]) -> Result<Parsed, String> {
                 });
             }
             "quiet" => cfg.quiet = true,
+            "wcsph" => cfg.wcsph = true,
             "noprogress" => cfg.progress = false,
             "isph_fs" => cfg.isph.fs_threshold = Some(num(&o, 0)?),
             "isph_tol" => cfg.isph.tol = Some(num(&o, 0)?),

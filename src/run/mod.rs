@@ -3,6 +3,7 @@
 
 pub mod log;
 pub mod output;
+pub mod solver;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -15,6 +16,7 @@ use crate::isph::setup;
 use crate::isph::{CpuIsph, StepError};
 use log::{thousands, RunLog, StepsCsv};
 use output::{OutputSet, PartStats, APP_NAME};
+use solver::Solver;
 
 /// ISPH settings given on the command line (each overrides the case-derived default).
 #[derive(Clone, Debug, Default)]
@@ -88,6 +90,8 @@ pub struct RunConfig {
     pub progress: bool,
     /// Text describing the command line, for Run.out.
     pub command_line: String,
+    /// Run DualSPHysics's weakly compressible scheme instead of ISPH (`-wcsph`).
+    pub wcsph: bool,
 }
 
 impl RunConfig {
@@ -105,6 +109,7 @@ impl RunConfig {
             quiet: false,
             progress: true,
             command_line: String::new(),
+            wcsph: false,
         }
     }
 }
@@ -205,9 +210,18 @@ fn run_code() -> String {
 pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
     let t_start = Instant::now();
     let mut case = Case::load(&cfg.case)?;
-    setup::check_supported(&case).map_err(RunError::Unsupported)?;
+    if cfg.wcsph {
+        crate::wcsph::setup::check_supported(&case).map_err(RunError::Unsupported)?;
+    } else {
+        setup::check_supported(&case).map_err(RunError::Unsupported)?;
+    }
     if let Some(c) = cfg.cfl {
         case.cfl = c;
+    }
+    if cfg.wcsph && cfg.partbegin.is_some() {
+        return Err(RunError::Unsupported(
+            "-partbegin is not supported with -wcsph yet".into(),
+        ));
     }
     let tmax = cfg.tmax.unwrap_or(case.params.time_max);
     let tout = cfg.tout.unwrap_or(case.params.time_out);
@@ -243,10 +257,19 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
 
     let mut opts = setup::options_for(&case);
     cfg.isph.apply(&mut opts);
-    let (mut solver, n_dummies) = CpuIsph::from_case(&case, opts.clone());
+    let mut scheme_lines = Vec::new();
+    let (mut solver, n_dummies): (Box<dyn Solver>, usize) = if cfg.wcsph {
+        let o = crate::wcsph::options_for(&case);
+        scheme_lines = crate::wcsph::setup::log_lines(&case, &o);
+        let s = crate::wcsph::CpuWcsph::from_case(&case, o).map_err(RunError::Unsupported)?;
+        (Box::new(s), 0)
+    } else {
+        let (s, nd) = CpuIsph::from_case(&case, opts.clone());
+        (Box::new(s), nd)
+    };
     let mut cpart = 0u32;
     if let Some(pb) = &cfg.partbegin {
-        restart_from(&mut solver, pb)?;
+        restart_from(solver.as_mut(), pb)?;
         cpart = pb.first.unwrap_or(pb.begin);
     }
     log.line(&format!(
@@ -264,9 +287,13 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
     ));
     log.line(&format!("**{}D-Simulation parameters:", case.dim()));
     log.line(&format!("CaseName=\"{}\"", case.name));
-    log.line("StepAlgorithm=\"ISPH projection (Cummins & Rudman 1999)\"");
-    log.line(&format!("Kernel=\"{:?}\"", case.params.kernel));
-    log.line(&format!(
+    for l in &scheme_lines {
+        log.line(l);
+    }
+    if !cfg.wcsph {
+        log.line("StepAlgorithm=\"ISPH projection (Cummins & Rudman 1999)\"");
+        log.line(&format!("Kernel=\"{:?}\"", case.params.kernel));
+        log.line(&format!(
         "Viscosity=\"Laminar (Morris 1997), nu={:.6e} m^2/s{}\"",
         case.nu(),
         match case.params.viscosity {
@@ -275,26 +302,27 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
             _ => String::new(),
         }
     ));
-    log.line(&format!("Laplacian=\"{:?}\"", opts.laplacian));
-    log.line(&format!("Shifting=\"{:?}\"", opts.shift));
-    log.line(&format!(
-        "PPE=\"{:?}, {:?} preconditioner, tol={:e}, maxiter={}\"",
-        opts.krylov, opts.precond, opts.tol, opts.max_iter
-    ));
-    log.line(&format!("FreeSurfaceThreshold={}", opts.fs_threshold));
-    log.line(&format!(
-        "WallBoundary=\"Adami et al. 2012 extrapolation, {:?}\"",
-        opts.slip
-    ));
-    log.line(&format!(
-        "WallDummiesGenerated={} (completing the kernel support behind the walls)",
-        thousands(n_dummies as u64)
-    ));
+        log.line(&format!("Laplacian=\"{:?}\"", opts.laplacian));
+        log.line(&format!("Shifting=\"{:?}\"", opts.shift));
+        log.line(&format!(
+            "PPE=\"{:?}, {:?} preconditioner, tol={:e}, maxiter={}\"",
+            opts.krylov, opts.precond, opts.tol, opts.max_iter
+        ));
+        log.line(&format!("FreeSurfaceThreshold={}", opts.fs_threshold));
+        log.line(&format!(
+            "WallBoundary=\"Adami et al. 2012 extrapolation, {:?}\"",
+            opts.slip
+        ));
+        log.line(&format!(
+            "WallDummiesGenerated={} (completing the kernel support behind the walls)",
+            thousands(n_dummies as u64)
+        ));
+    }
     log.line(&format!("CaseNp={}", thousands(case.pos.len() as u64)));
     log.line(&format!("CaseNbound={}", thousands(case.n_bound() as u64)));
     log.line(&format!(
         "CaseNfluid={}",
-        thousands(solver.p.n_fluid() as u64)
+        thousands(solver.particles().n_fluid() as u64)
     ));
     log.line(&format!("Dp={}", case.dp));
     log.line(&format!("KernelH={:.6}", case.h));
@@ -311,11 +339,19 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
 
     let out = OutputSet::create(&data_dir, &case, &code, &date, cpart)?;
     let mut stats = PartStats::default();
-    let p0 = out.write_part(cpart, solver.time, &solver.p, solver.div_pos(), 0, &stats)?;
+    let p0 = out.write_part(
+        cpart,
+        solver.time(),
+        solver.particles(),
+        solver.div_pos(),
+        solver.density(),
+        0,
+        &stats,
+    )?;
     log.line(&format!(
         "{}        {} particles successfully stored",
         p0.file_stem().and_then(|s| s.to_str()).unwrap_or("Part"),
-        thousands((solver.p.n_case_bound + solver.p.n_fluid()) as u64)
+        thousands((solver.particles().n_case_bound + solver.particles().n_fluid()) as u64)
     ));
     log.line(&format!(
         "[Initialising simulation ({code})  {}]",
@@ -331,7 +367,7 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
         source: e,
     })?;
     let bar = if cfg.progress && !cfg.quiet {
-        let b = indicatif::ProgressBar::new(((tmax - solver.time).max(0.0) * 1e3) as u64);
+        let b = indicatif::ProgressBar::new(((tmax - solver.time()).max(0.0) * 1e3) as u64);
         b.set_style(
             indicatif::ProgressStyle::with_template(
                 "{bar:40} t={msg} s  [{elapsed_precise} < {eta_precise}]",
@@ -344,21 +380,22 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
     };
     let interrupted = interrupt_flag();
     let t_sim = Instant::now();
-    let mut next_out = ((solver.time / tout).floor() + 1.0) * tout;
+    let mut next_out = ((solver.time() / tout).floor() + 1.0) * tout;
     let mut gone: Vec<(u32, [f64; 3], [f64; 3])> = Vec::new();
     let mut summary = RunSummary {
-        n_fluid: solver.p.n_fluid(),
-        n_bound: solver.p.n_case_bound,
+        n_fluid: solver.particles().n_fluid(),
+        n_bound: solver.particles().n_case_bound,
         n_dummies,
         ..Default::default()
     };
     let mut part_iters = 0u64;
     let mut part_start = Instant::now();
     stats.dtmin = f64::INFINITY;
-    let mut last_good = solver.p.clone();
-    let mut last_time = solver.time;
+    let mut last_good = solver.particles().clone();
+    let mut last_density: Option<Vec<f64>> = solver.density().map(<[f64]>::to_vec);
+    let mut last_time = solver.time();
     loop {
-        if solver.time >= tmax - 1e-12 {
+        if solver.time() >= tmax - 1e-12 {
             break;
         }
         if let Some(n) = cfg.nsteps {
@@ -386,7 +423,7 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
                 stats.dtmax = stats.dtmax.max(dt);
                 steps_csv.row(
                     summary.steps,
-                    solver.time,
+                    solver.time(),
                     dt,
                     iters,
                     res,
@@ -396,15 +433,23 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
                 );
                 gone.extend(rep.excluded);
                 if let Some(b) = &bar {
-                    b.set_position((solver.time * 1e3) as u64);
-                    b.set_message(format!("{:.4}", solver.time));
+                    b.set_position((solver.time() * 1e3) as u64);
+                    b.set_message(format!("{:.4}", solver.time()));
                 }
             }
             Some(Err(e)) => {
                 // Write the last good state as the next PART, then report.
                 cpart += 1;
                 let div = vec![0.0; last_good.len()];
-                let path = out.write_part(cpart, last_time, &last_good, &div, 0, &stats)?;
+                let path = out.write_part(
+                    cpart,
+                    last_time,
+                    &last_good,
+                    &div,
+                    last_density.as_deref(),
+                    0,
+                    &stats,
+                )?;
                 if let Some(b) = &bar {
                     b.abandon();
                 }
@@ -420,7 +465,7 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
             }
             None => {}
         }
-        if stop || solver.time >= next_out - 1e-12 || solver.time >= tmax - 1e-12 {
+        if stop || solver.time() >= next_out - 1e-12 || solver.time() >= tmax - 1e-12 {
             cpart += 1;
             stats.timesim = t_sim.elapsed().as_secs_f64();
             stats.run_time = part_start.elapsed().as_secs_f64();
@@ -429,32 +474,33 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
             }
             out.write_part(
                 cpart,
-                solver.time,
-                &solver.p,
+                solver.time(),
+                solver.particles(),
                 solver.div_pos(),
+                solver.density(),
                 gone.len() as u32,
                 &stats,
             )?;
             if !gone.is_empty() {
-                out.write_out(cpart, solver.time, &gone)?;
+                out.write_out(cpart, solver.time(), &gone)?;
                 summary.particles_out += gone.len() as u64;
             }
             let elapsed = t_sim.elapsed().as_secs_f64();
-            let rate = if solver.time > 0.0 {
-                elapsed / solver.time
+            let rate = if solver.time() > 0.0 {
+                elapsed / solver.time()
             } else {
                 0.0
             };
             let row = format!(
                 "{:05}  {:9.6}  {:>11}  {:>7}  {:>11}  {:>10.1}  {:9.2}  {}",
                 cpart,
-                solver.time,
+                solver.time(),
                 thousands(summary.steps),
                 thousands(stats.nsteps_part),
-                thousands((solver.p.n_case_bound + solver.p.n_fluid()) as u64),
+                thousands((solver.particles().n_case_bound + solver.particles().n_fluid()) as u64),
                 part_iters as f64 / stats.nsteps_part.max(1) as f64,
                 rate,
-                finish_estimate(rate * (tmax - solver.time))
+                finish_estimate(rate * (tmax - solver.time()))
             );
             if let Some(b) = &bar {
                 // Printed above the bar; Run.out gets it too.
@@ -477,7 +523,7 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
             stats.dtmax = 0.0;
             part_iters = 0;
             part_start = Instant::now();
-            while next_out <= solver.time + 1e-12 {
+            while next_out <= solver.time() + 1e-12 {
                 next_out += tout;
             }
             if stop {
@@ -485,14 +531,18 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
                 break;
             }
         }
-        last_good.clone_from(&solver.p);
-        last_time = solver.time;
+        last_good.clone_from(solver.particles());
+        if let (Some(d), Some(keep)) = (solver.density(), last_density.as_mut()) {
+            keep.clear();
+            keep.extend_from_slice(d);
+        }
+        last_time = solver.time();
     }
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
     summary.last_part = cpart;
-    summary.sim_time = solver.time;
+    summary.sim_time = solver.time();
     summary.wall_seconds = t_start.elapsed().as_secs_f64();
     let tsim = t_sim.elapsed().as_secs_f64();
     log.line("");
@@ -507,7 +557,7 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
     ));
     log.line(&format!(
         "Particles of simulation (initial)....: {}",
-        thousands((solver.p.n_case_bound + summary.n_fluid) as u64)
+        thousands((solver.particles().n_case_bound + summary.n_fluid) as u64)
     ));
     log.line(&format!(
         "Excluded particles...................: {}",
@@ -520,10 +570,10 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
     log.line(&format!(
         "Simulation Runtime...................: {tsim:.6} sec."
     ));
-    if solver.time > 0.0 {
+    if solver.time() > 0.0 {
         log.line(&format!(
             "Runtime per physical second..........: {:.6} sec.",
-            tsim / solver.time
+            tsim / solver.time()
         ));
     }
     log.line(&format!(
@@ -565,7 +615,7 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
         tsim,
         summary.wall_seconds,
         summary.steps,
-        solver.time,
+        solver.time(),
         cpart,
         summary.particles_out,
         &format!("CPU {} threads", rayon::current_num_threads()),
@@ -602,7 +652,7 @@ fn finish_estimate(remaining: f64) -> String {
 
 /// `-partbegin`: positions, velocities and pressures from one of our PARTs (keyed by Idp);
 /// particles absent from it were excluded and stay out.
-fn restart_from(solver: &mut CpuIsph, pb: &PartBegin) -> Result<(), RunError> {
+fn restart_from(solver: &mut dyn Solver, pb: &PartBegin) -> Result<(), RunError> {
     let path = pb.dir.join(crate::io::part::part_file_name(pb.begin));
     let (_hdr, part) = crate::io::read_part(&path)?;
     let pos = part.pos.to_f64();
@@ -611,7 +661,7 @@ fn restart_from(solver: &mut CpuIsph, pb: &PartBegin) -> Result<(), RunError> {
     for (k, &id) in part.idp.iter().enumerate() {
         by_id.insert(id, k);
     }
-    let p = &mut solver.p;
+    let p = solver.particles_mut();
     let mut keep = vec![true; p.len()];
     for (i, kept) in keep.iter_mut().enumerate() {
         if i >= p.n_case_bound && i < p.n_bound {
@@ -637,7 +687,6 @@ fn restart_from(solver: &mut CpuIsph, pb: &PartBegin) -> Result<(), RunError> {
         }
     }
     p.retain(&keep);
-    solver.time = part.values.time_step;
-    solver.nstep = part.values.step as u64;
+    solver.set_time(part.values.time_step, part.values.step as u64);
     Ok(())
 }

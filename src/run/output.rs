@@ -177,6 +177,7 @@ impl OutputSet {
         time: f64,
         p: &Particles,
         div: &[f64],
+        density: Option<&[f64]>,
         nout: u32,
         stats: &PartStats,
     ) -> io::Result<PathBuf> {
@@ -235,7 +236,11 @@ impl OutputSet {
             idp: order.iter().map(|&i| p.idp[i]).collect(),
             pos,
             vel: order.iter().map(|&i| f3(&p.vel[i])).collect(),
-            rhop: vec![self.rhop0; n],
+            // ISPH: ρ0 (incompressible); WCSPH: the evolved density.
+            rhop: match density {
+                Some(d) => order.iter().map(|&i| d[i] as f32).collect(),
+                None => vec![self.rhop0; n],
+            },
             extra: vec![
                 Array::new(
                     "Press",

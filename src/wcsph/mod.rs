@@ -19,14 +19,13 @@ pub mod interaction;
 pub mod lo_shao_laminar_viscosity;
 pub mod monaghan_artificial_viscosity;
 pub mod setup;
-pub mod solver;
 pub mod step;
 pub mod symplectic;
 pub mod tait_eos;
 pub mod verlet;
 
+pub use crate::run::solver::Solver;
 pub use setup::options_for;
-pub use solver::Solver;
 pub use step::{CpuWcsph, TimeStepping, WcsphOptions, WcsphPhysics};
 
 #[cfg(test)]

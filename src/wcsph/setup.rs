@@ -100,7 +100,12 @@ impl CpuWcsph {
     pub fn from_case(case: &Case, opts: WcsphOptions) -> Result<CpuWcsph, String> {
         check_supported(case)?;
         let kernel = Kernel::new(case.params.kernel, case.h, case.dim());
-        let p = Particles::from_case(case, &[]);
+        // DBC: the case's own wall layers, no generated dummies.
+        let no_layers = crate::sph::wall_layers::WallLayers {
+            dummies: Vec::new(),
+            normals: vec![[0.0; 3]; case.n_bound()],
+        };
+        let p = Particles::from_case(case, &no_layers);
         let rho: Vec<f64> = case.rhop.iter().map(|&r| r as f64).collect();
         Ok(CpuWcsph::new(kernel, opts, physics(case), p, rho))
     }

@@ -1,9 +1,10 @@
-//! One interface over the ISPH and WCSPH CPU solvers, so the run loop can drive either.
+//! One interface over the solvers (ISPH and WCSPH on the CPU; the GPU backend next), so the
+//! run loop and the output set do not depend on the scheme.
 
 use crate::isph::{CpuIsph, StepError, StepReport};
 use crate::sph::state::Particles;
 
-use super::step::CpuWcsph;
+use crate::wcsph::CpuWcsph;
 
 pub trait Solver {
     fn step(&mut self, dt: f64) -> Result<StepReport, StepError>;
