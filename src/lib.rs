@@ -7,6 +7,7 @@
 
 pub mod case;
 pub mod cli;
+pub mod gpu;
 pub mod io;
 pub mod isph;
 pub mod linalg;

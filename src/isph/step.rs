@@ -711,3 +711,22 @@ fn build_amg(_a: &CsrMatrix) -> Option<JacobiPreconditioner> {
 pub(crate) fn scale(v: &[f64; 3], s: f64) -> [f64; 3] {
     [v[0] * s, v[1] * s, v[2] * s]
 }
+
+/// Read-only views of the stage results, for the GPU backend's stage-by-stage parity checks.
+impl CpuIsph {
+    pub fn stage_pos_star(&self) -> &[[f64; 3]] {
+        &self.pos_star
+    }
+    pub fn stage_neighbours(&self) -> &NeighbourList {
+        &self.nl
+    }
+    pub fn stage_boundary(&self) -> &BoundarySweep {
+        &self.bsweep
+    }
+    pub fn stage_fluid(&self) -> &FluidSweep {
+        &self.fsweep
+    }
+    pub fn stage_u_star(&self) -> &[[f64; 3]] {
+        &self.u_star
+    }
+}

@@ -1,0 +1,74 @@
+// Shared declarations, prepended to every stage shader (WGSL has no #include).
+//
+// Positions are stored cell-relative (spec/isph.md §10): an integer cell `c` of edge `cell`
+// (= the neighbour search radius) on a grid anchored at the domain minimum, plus an f32 offset
+// `o` ∈ [0, cell). r_ij = (c_i − c_j)·cell + (o_i − o_j) keeps f32's relative precision of
+// the *offsets* (≈ 6e-8 · cell), independent of the domain size.
+
+struct Params {
+    n: u32, nb: u32, dim2: u32, kind: u32,          // kind: 0 Wendland C2, 1 cubic spline
+    h: f32, alpha: f32, support2: f32, cell: f32,   // alpha = α_d (already / h^d)
+    rad2: f32, vol_b: f32, vol_f: f32, nu: f32,
+    nu_b: f32, eta2: f32, rho0: f32, dp2: f32,
+    gx: f32, gy: f32, gz: f32, dt: f32,
+    fs_thr: f32, slip: u32, schwaiger: u32, wall_nonneg: u32,
+    dimx: u32, dimy: u32, dimz: u32, ncells: u32,
+    tensile_r: f32, tensile_n: u32, w_dp: f32, shift_kind: u32,   // 0 none, 1 C_s h², 2 Lind
+    shift_coef: f32, shift_cap: f32, band: f32, use_shift: u32,
+    lenx: f32, leny: f32, lenz: f32, _pad: u32,     // domain extent (grid coordinates)
+};
+
+struct Pos { o: vec3<f32>, _p: f32, c: vec3<i32>, _q: i32 };
+
+@group(0) @binding(0) var<uniform> P: Params;
+
+const WG: u32 = 256u;
+
+// Flat invocation index for 1-D work split over a 2-D dispatch (> 65535 workgroups).
+fn flat_id(wid: vec3<u32>, nwg: vec3<u32>, lid: vec3<u32>) -> u32 {
+    return (wid.y * nwg.x + wid.x) * WG + lid.x;
+}
+
+fn rij(a: Pos, b: Pos) -> vec3<f32> {
+    return vec3<f32>(a.c - b.c) * P.cell + (a.o - b.o);
+}
+
+// Moves a position's offset back into [0, cell) by changing its integer cell.
+fn renorm(p: Pos) -> Pos {
+    var q = p;
+    let k = floor(p.o / P.cell);
+    q.c = p.c + vec3<i32>(k);
+    q.o = p.o - k * P.cell;
+    return q;
+}
+
+// Kernel value W(r) (spec §2.1).
+fn kw(r: f32) -> f32 {
+    let q = r / P.h;
+    if (q >= 2.0) { return 0.0; }
+    if (P.kind == 0u) {
+        let t = 1.0 - 0.5 * q;
+        let t2 = t * t;
+        return P.alpha * (1.0 + 2.0 * q) * t2 * t2;
+    }
+    if (q < 1.0) { return P.alpha * (1.0 - 1.5 * q * q + 0.75 * q * q * q); }
+    let t = 2.0 - q;
+    return P.alpha * 0.25 * t * t * t;
+}
+
+// Gradient factor F′(r) = (1/r) dW/dr, so ∇_i W_ij = F′ r_ij.
+fn kfp(r: f32) -> f32 {
+    let q = r / P.h;
+    if (q >= 2.0) { return 0.0; }
+    let h2 = P.h * P.h;
+    if (P.kind == 0u) {
+        let t = 1.0 - 0.5 * q;
+        return -5.0 * P.alpha / h2 * t * t * t;
+    }
+    if (q < 1.0) { return P.alpha / h2 * (-3.0 + 2.25 * q); }
+    let t = 2.0 - q;
+    return -0.75 * P.alpha / h2 * t * t / q;
+}
+
+// Volume and viscosity of neighbour j (index ranges decide the role: [walls | fluid]).
+fn vol(j: u32) -> f32 { return select(P.vol_f, P.vol_b, j < P.nb); }

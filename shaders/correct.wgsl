@@ -1,0 +1,73 @@
+// Stage 3 (spec §4.8; CpuIsph::correct), for every fluid i at r*:
+//   (∇p)_i = L_i Σ_j V_j (p_j − p_i) F′_ij r_ij
+//   u^{n+1} = u* − Δt (∇p/ρ0 − g),   r^{n+1} = rⁿ + Δt (uⁿ + u^{n+1})/2
+// and the step statistics (atomics on f32 bit patterns: for x ≥ 0 the u32 order is the f32
+// order, NaN sorts above +inf): max |u|², max |Δu|², free-surface and uncorrected counts.
+struct FluidOut { l0: vec4<f32>, l1: vec4<f32>, sg: vec4<f32>, av: vec4<f32> };
+@group(0) @binding(1) var<storage, read> pos_s: array<Pos>;
+@group(0) @binding(2) var<storage, read> ustar: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> fsw: array<FluidOut>;
+@group(0) @binding(4) var<storage, read> press: array<f32>;
+@group(0) @binding(5) var<storage, read> row_start: array<u32>;
+@group(0) @binding(6) var<storage, read> cols: array<u32>;
+@group(0) @binding(7) var<storage, read_write> pos: array<Pos>;
+@group(0) @binding(8) var<storage, read_write> vel: array<vec4<f32>>;
+@group(0) @binding(9) var<storage, read_write> stats: array<atomic<u32>>;
+
+var<workgroup> wmax: array<vec4<u32>, 256>;
+
+fn bits(x: f32) -> u32 {
+    if (x != x) { return 0x7fc00000u; }
+    return bitcast<u32>(max(x, 0.0));
+}
+
+@compute @workgroup_size(256)
+fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
+        @builtin(local_invocation_id) lid: vec3<u32>) {
+    let i = flat_id(wid, nwg, lid);
+    var st = vec4<u32>(0u);
+    if (i >= P.nb && i < P.n) {
+        let fi = fsw[i];
+        let pi = pos_s[i];
+        let p0 = press[i];
+        var gp = vec3<f32>(0.0);
+        let e = row_start[i + 1u] - 1u;
+        for (var k = row_start[i]; k < e; k++) {
+            let j = cols[k];
+            let d = rij(pi, pos_s[j]);
+            let r2 = dot(d, d);
+            if (r2 >= P.support2 || r2 < 1e-18) { continue; }
+            gp += vol(j) * (press[j] - p0) * kfp(sqrt(r2)) * d;
+        }
+        gp = vec3<f32>(fi.l0.x * gp.x + fi.l0.y * gp.y + fi.l0.z * gp.z,
+                       fi.l0.y * gp.x + fi.l0.w * gp.y + fi.l1.x * gp.z,
+                       fi.l0.z * gp.x + fi.l1.x * gp.y + fi.l1.y * gp.z);
+        let g = vec3<f32>(P.gx, P.gy, P.gz);
+        let u = ustar[i].xyz - P.dt * (gp / P.rho0 - g);
+        let un = vel[i].xyz;
+        var q = pos[i];
+        q.o = q.o + 0.5 * P.dt * (un + u);
+        pos[i] = renorm(q);
+        vel[i] = vec4<f32>(u, 0.0);
+        let du = u - un;
+        st = vec4<u32>(bits(dot(u, u)), bits(dot(du, du)),
+                       select(0u, 1u, fi.l1.z <= P.fs_thr), select(1u, 0u, fi.sg.w != 0.0));
+    }
+    wmax[lid.x] = st;
+    workgroupBarrier();
+    for (var off = 128u; off > 0u; off /= 2u) {
+        if (lid.x < off) {
+            let a = wmax[lid.x];
+            let b = wmax[lid.x + off];
+            wmax[lid.x] = vec4<u32>(max(a.x, b.x), max(a.y, b.y), a.z + b.z, a.w + b.w);
+        }
+        workgroupBarrier();
+    }
+    if (lid.x == 0u) {
+        let s = wmax[0];
+        atomicMax(&stats[0], s.x);
+        atomicMax(&stats[1], s.y);
+        atomicAdd(&stats[2], s.z);
+        atomicAdd(&stats[3], s.w);
+    }
+}

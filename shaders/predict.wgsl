@@ -1,0 +1,19 @@
+// Predictor (spec §4.4): u* = uⁿ + Δt a_visc for the fluid; walls carry the velocity the fluid
+// sees (boundary sweep). Gravity enters in the corrector.
+struct FluidOut { l0: vec4<f32>, l1: vec4<f32>, sg: vec4<f32>, av: vec4<f32> };
+@group(0) @binding(1) var<storage, read> vel: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read> bsw: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> fsw: array<FluidOut>;
+@group(0) @binding(4) var<storage, read_write> ustar: array<vec4<f32>>;
+
+@compute @workgroup_size(256)
+fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
+        @builtin(local_invocation_id) lid: vec3<u32>) {
+    let i = flat_id(wid, nwg, lid);
+    if (i >= P.n) { return; }
+    if (i < P.nb) {
+        ustar[i] = vec4<f32>(bsw[i].xyz, 0.0);
+    } else {
+        ustar[i] = vec4<f32>(vel[i].xyz + P.dt * fsw[i].av.xyz, 0.0);
+    }
+}

@@ -1,0 +1,131 @@
+//! Adapter and device creation for the wgpu backend.
+//!
+//! Any vendor through wgpu (Vulkan, Metal, DX12). The high-performance adapter is preferred;
+//! software adapters (Mesa lavapipe) are accepted so the backend can be tested without a GPU.
+//! `SHADER_F64` is requested when offered: it lets the PPE's outer refinement compute its
+//! residual in f64 on the device; without it that residual is computed on the CPU.
+
+use std::fmt;
+
+/// Why the GPU backend cannot run.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    #[error("no GPU adapter found (wgpu found no Vulkan/Metal/DX12 device): {0}")]
+    NoAdapter(String),
+    #[error("the GPU adapter refused to create a device: {0}")]
+    Device(String),
+    #[error("buffer '{name}' needs {bytes} bytes, above the device's storage binding limit of {limit} bytes")]
+    TooLarge {
+        name: &'static str,
+        bytes: u64,
+        limit: u64,
+    },
+    #[error("GPU read-back failed: {0}")]
+    Readback(String),
+    #[error(transparent)]
+    Step(#[from] crate::isph::StepError),
+}
+
+/// What the backend runs on, for Run.out and logs.
+#[derive(Clone, Debug)]
+pub struct AdapterReport {
+    pub name: String,
+    pub backend: String,
+    pub device_type: String,
+    pub driver: String,
+    pub shader_f64: bool,
+    pub max_storage_binding: u64,
+    pub max_buffer: u64,
+}
+
+impl fmt::Display for AdapterReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} ({}, {}, driver {}; f64 in shaders: {}; max storage binding {} MiB)",
+            self.name,
+            self.backend,
+            self.device_type,
+            self.driver,
+            if self.shader_f64 { "yes" } else { "no" },
+            self.max_storage_binding >> 20
+        )
+    }
+}
+
+/// A device and queue with the adapter's description.
+pub struct GpuDevice {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub report: AdapterReport,
+    pub shader_f64: bool,
+}
+
+impl GpuDevice {
+    /// Opens the preferred adapter. Never panics: a machine without any adapter gets
+    /// [`GpuError::NoAdapter`].
+    pub fn new() -> Result<GpuDevice, GpuError> {
+        pollster::block_on(Self::new_async())
+    }
+
+    async fn new_async() -> Result<GpuDevice, GpuError> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle());
+        let adapter = instance
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                force_fallback_adapter: false,
+                compatible_surface: None,
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        let info = adapter.get_info();
+        let feats = adapter.features();
+        let shader_f64 = feats.contains(wgpu::Features::SHADER_F64);
+        let required_features = if shader_f64 {
+            wgpu::Features::SHADER_F64
+        } else {
+            wgpu::Features::empty()
+        };
+        // The adapter's own limits: the sweeps bind up to ten storage buffers and big cases
+        // need the largest storage bindings the hardware offers.
+        let limits = adapter.limits();
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("isph"),
+                required_features,
+                required_limits: limits.clone(),
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| GpuError::Device(e.to_string()))?;
+        let report = AdapterReport {
+            name: info.name.clone(),
+            backend: format!("{:?}", info.backend),
+            device_type: format!("{:?}", info.device_type),
+            driver: format!("{} {}", info.driver, info.driver_info),
+            shader_f64,
+            max_storage_binding: limits.max_storage_buffer_binding_size,
+            max_buffer: limits.max_buffer_size,
+        };
+        Ok(GpuDevice {
+            device,
+            queue,
+            report,
+            shader_f64,
+        })
+    }
+
+    /// Largest buffer that may be bound as one storage binding.
+    pub fn max_binding(&self) -> u64 {
+        self.report.max_storage_binding.min(self.report.max_buffer)
+    }
+}
+
+/// One-line adapter description for Run.out, or why there is none.
+pub fn describe_adapter() -> String {
+    match GpuDevice::new() {
+        Ok(d) => d.report.to_string(),
+        Err(e) => e.to_string(),
+    }
+}

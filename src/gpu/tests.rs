@@ -1,0 +1,461 @@
+//! Stage-by-stage parity of [`GpuIsph`] with [`CpuIsph`] on small cases (lavapipe is 10–20×
+//! slower than the CPU), then 100 steps of a small dam break on both.
+//!
+//! Tolerances, derived from the precision model (module docs of `gpu`):
+//! * positions: r* = rⁿ + Δt u in f32 offsets of a cell edge (≈ 2.7 dp): rounding ≈ 6e-8 ·
+//!   2.7 dp ⇒ |Δr| ≤ 1e-6 dp, checked at 1e-5 dp;
+//! * neighbour sets: exact (no pair lies within 1e-6 dp of the search radius in these cases);
+//! * local sums (D, S, a_visc, Shepard, PPE entries, RHS): ~100 f32 terms each ⇒ ≤ 100 · 6e-8
+//!   ≈ 6e-6 of the sum of |terms| (the quantity's natural scale: d for D, 1 for Shepard, the
+//!   row's diagonal for PPE entries, max|b| for the RHS), checked at 1e-5;
+//! * L = M⁻¹: the guard bounds cond(M) ≤ 25 ⇒ 25 × 6e-6 ≈ 1.5e-4, checked at 2e-4; a particle
+//!   whose eigenvalue sits within that of the 0.2/5 guard may flip its `corrected` flag
+//!   (counted; expected 0);
+//! * pressure after the solve: both solves stop at ‖b − Ax‖ ≤ tol‖b‖ (tol = 1e-5) for
+//!   systems equal to ~1e-6: |Δp| ≤ cond·tol·|p|; checked at 1e-3 of max|p|, reported;
+//! * corrected velocities and shifts inherit the pressure difference through ∇p Δt/ρ0:
+//!   checked at 1e-3 of √(gH) and 1e-4 dp.
+
+use crate::case::{BlockKind, Case, MkBlock, RunParameters, Viscosity};
+use crate::isph::options::ShiftForm;
+use crate::isph::{CpuIsph, IsphOptions};
+use crate::sph::state::Particles;
+
+use super::{gpu_required, GpuDevice, GpuIsph, ResidualMode};
+
+/// The adapter, or a printed skip (a failure when `ISPH_REQUIRE_GPU=1`).
+fn device_or_skip(test: &str) -> Option<GpuDevice> {
+    match GpuDevice::new() {
+        Ok(d) => {
+            eprintln!("{test}: running on {}", d.report);
+            Some(d)
+        }
+        Err(e) if gpu_required() => panic!("{test}: ISPH_REQUIRE_GPU=1 but {e}"),
+        Err(e) => {
+            eprintln!("{test}: SKIPPED, {e}");
+            None
+        }
+    }
+}
+
+fn case_of(name: &str, dim2: bool, pos: Vec<[f64; 3]>, nb: usize, dp: f64, hi: [f64; 3]) -> Case {
+    let np = pos.len();
+    let rhop0 = 1000.0;
+    let mass = rhop0 * dp.powi(if dim2 { 2 } else { 3 });
+    Case {
+        name: name.into(),
+        data2d: dim2,
+        data2d_posy: 0.0,
+        gravity: [0.0, 0.0, -9.81],
+        rhop0,
+        dp,
+        h: 1.3 * dp,
+        b: 400.0 * 9.81 * 0.2 * rhop0 / 7.0,
+        gamma: 7.0,
+        cfl: 0.2,
+        massbound: mass,
+        massfluid: mass,
+        blocks: vec![
+            MkBlock {
+                kind: BlockKind::Fixed,
+                mktype: 0,
+                mk: 10,
+                begin: 0,
+                count: nb as u32,
+                refmotion: None,
+            },
+            MkBlock {
+                kind: BlockKind::Fluid,
+                mktype: 0,
+                mk: 1,
+                begin: nb as u32,
+                count: (np - nb) as u32,
+                refmotion: None,
+            },
+        ],
+        params: RunParameters {
+            viscosity: Viscosity::Laminar { nu: 1e-6 },
+            ..Default::default()
+        },
+        idp: (0..np as u32).collect(),
+        vel: vec![[0.0; 3]; np],
+        rhop: vec![rhop0 as f32; np],
+        pos,
+        case_pos_min: [0.0; 3],
+        case_pos_max: hi,
+        map_pos_min: [-0.1, -0.1, -0.1],
+        map_pos_max: [hi[0] + 0.1, hi[1] + 0.1, 2.0 * hi[2]],
+    }
+}
+
+/// 2-D dam break drawn like `isph::tests::dambreak_2d`: one wall layer (floor, side walls to
+/// `wall_h`), a water column `col_w` × `depth` at the left wall (x–z plane).
+fn dambreak_2d(w: f64, col_w: f64, depth: f64, wall_h: f64, dp: f64) -> Case {
+    let r = |v: f64| (v / dp).round() as i64;
+    let (nx, nc, nz, nd) = (r(w), r(col_w), r(wall_h), r(depth));
+    let mut pos = Vec::new();
+    for i in 0..=nx {
+        for k in 0..=nz {
+            if k == 0 || i == 0 || i == nx {
+                pos.push([i as f64 * dp, 0.0, k as f64 * dp]);
+            }
+        }
+    }
+    let nb = pos.len();
+    for i in 1..=nc.min(nx - 1) {
+        for k in 1..=nd {
+            pos.push([i as f64 * dp, 0.0, k as f64 * dp]);
+        }
+    }
+    case_of("DamBreak2D", true, pos, nb, dp, [w, 0.0, wall_h])
+}
+
+/// 3-D box of water: floor and four side walls (one layer), water `w_x × w_y × depth`.
+fn box_3d(w: f64, col_w: f64, depth: f64, wall_h: f64, dp: f64) -> Case {
+    let r = |v: f64| (v / dp).round() as i64;
+    let (nx, nc, nz, nd) = (r(w), r(col_w), r(wall_h), r(depth));
+    let ny = nx;
+    let mut pos = Vec::new();
+    for i in 0..=nx {
+        for j in 0..=ny {
+            for k in 0..=nz {
+                if k == 0 || i == 0 || i == nx || j == 0 || j == ny {
+                    pos.push([i as f64 * dp, j as f64 * dp, k as f64 * dp]);
+                }
+            }
+        }
+    }
+    let nb = pos.len();
+    for i in 1..=nc.min(nx - 1) {
+        for j in 1..ny {
+            for k in 1..=nd {
+                pos.push([i as f64 * dp, j as f64 * dp, k as f64 * dp]);
+            }
+        }
+    }
+    case_of("Box3D", false, pos, nb, dp, [w, w, wall_h])
+}
+
+fn solvers(dev: GpuDevice, case: &Case, dt_fixed: f64) -> (CpuIsph, GpuIsph) {
+    let mut o = IsphOptions::defaults(case.dim());
+    o.dt_fixed = dt_fixed;
+    let cpu = CpuIsph::from_case(case, o).0;
+    let gpu = GpuIsph::new(dev, cpu.kernel, cpu.opts.clone(), cpu.phys.clone(), &cpu.p)
+        .expect("GPU solver");
+    (cpu, gpu)
+}
+
+fn d3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+fn n3(a: &[f64; 3]) -> f64 {
+    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+}
+
+/// Largest |a − b| over `range`, by `f`.
+fn max_by(range: std::ops::Range<usize>, f: impl Fn(usize) -> f64) -> f64 {
+    range.map(f).fold(0.0, f64::max)
+}
+
+/// Measured differences of one step's stages.
+#[derive(Debug, Default)]
+struct Diffs {
+    pos_star: f64,
+    neighbour_mismatch: usize,
+    shepard: f64,
+    wall_vel: f64,
+    div: f64,
+    lmat: f64,
+    flag_mismatch: usize,
+    a_visc: f64,
+    grad_sum: f64,
+    tau: f64,
+    u_star: f64,
+    ppe_entries: f64,
+    rhs: f64,
+    pressure: f64,
+    cpu_iters: usize,
+    gpu_iters: usize,
+    vel: f64,
+    pos_end: f64,
+}
+
+/// Runs one step on both solvers stage by stage from the same state (the GPU is resynced to
+/// the CPU's state first) and measures every stage's difference.
+fn step_both(cpu: &mut CpuIsph, gpu: &mut GpuIsph, dt: f64) -> Diffs {
+    gpu.upload(&cpu.p).expect("upload");
+    let nb = cpu.p.n_bound;
+    let n = cpu.p.len();
+    let dp = cpu.phys.dp;
+    let h = cpu.kernel.h;
+    let mut df = Diffs::default();
+
+    cpu.advect(dt);
+    gpu.advect(dt);
+    let ps = gpu.read_pos_star().unwrap();
+    df.pos_star = max_by(0..n, |i| d3(&ps[i], &cpu.stage_pos_star()[i])) / dp;
+
+    cpu.build_neighbours();
+    gpu.build_neighbours().unwrap();
+    let gl = gpu.read_neighbours().unwrap();
+    let cl = cpu.stage_neighbours();
+    for i in 0..n {
+        let mut a = gl.of(i).to_vec();
+        let mut b = cl.of(i).to_vec();
+        a.sort();
+        b.sort();
+        if a != b {
+            df.neighbour_mismatch += 1;
+        }
+    }
+
+    cpu.boundary_sweep();
+    gpu.boundary_sweep();
+    let gb = gpu.read_boundary_sweep().unwrap();
+    let cb = cpu.stage_boundary();
+    df.shepard = max_by(0..nb, |i| (gb.shepard[i] - cb.shepard[i]).abs());
+    let uref = cpu.wave_speed.max(1e-3);
+    df.wall_vel = max_by(0..nb, |i| d3(&gb.vel[i], &cb.vel[i])) / uref;
+
+    cpu.fluid_sweep();
+    gpu.fluid_sweep();
+    let gf = gpu.read_fluid_sweep().unwrap();
+    let cf = cpu.stage_fluid();
+    let dim = cpu.kernel.dim as f64;
+    df.div = max_by(nb..n, |i| (gf.div_pos[i] - cf.div_pos[i]).abs()) / dim;
+    df.flag_mismatch = (nb..n)
+        .filter(|&i| gf.corrected[i] != cf.corrected[i])
+        .count();
+    df.lmat = max_by(nb..n, |i| {
+        if gf.corrected[i] != cf.corrected[i] {
+            return 0.0;
+        }
+        (0..6)
+            .map(|c| (gf.lmat[i][c] - cf.lmat[i][c]).abs())
+            .fold(0.0, f64::max)
+    });
+    // a_visc scale: 2ν Σ V |F| |u_i − u_j| ≤ 2ν (d/h²)·(2 max|u|).
+    let umax = max_by(nb..n, |i| n3(&cpu.p.vel[i])).max(1e-3);
+    let av_scale = 2.0 * cpu.phys.nu * dim / (h * h) * 2.0 * umax;
+    df.a_visc = max_by(nb..n, |i| d3(&gf.a_visc[i], &cf.a_visc[i])) / av_scale;
+    // S_i scale: Σ V |F′| r ≈ d/h.
+    df.grad_sum = max_by(nb..n, |i| d3(&gf.grad_sum[i], &cf.grad_sum[i])) * h / dim;
+    df.tau = max_by(nb..n, |i| ((gf.tau[i] - cf.tau[i]) / cf.tau[i]).abs());
+
+    cpu.predict(dt);
+    gpu.predict(dt);
+    let gu = gpu.read_u_star().unwrap();
+    df.u_star = max_by(0..n, |i| d3(&gu[i], &cpu.stage_u_star()[i])) / uref;
+
+    let (ca, cbv) = cpu.assemble_ppe(dt).expect("cpu assembly");
+    gpu.assemble_ppe(dt);
+    let (ga, gbv) = gpu.read_ppe().unwrap();
+    for i in 0..n {
+        let (cc, cv) = ca.row(i);
+        let scale = ca.get(i, i).abs().max(1e-30);
+        let mut worst: f64 = 0.0;
+        for (k, &c) in cc.iter().enumerate() {
+            worst = worst.max((ga.get(i, c as usize) - cv[k]).abs());
+        }
+        let (gc, gv) = ga.row(i);
+        for (k, &c) in gc.iter().enumerate() {
+            worst = worst.max((ca.get(i, c as usize) - gv[k]).abs());
+        }
+        df.ppe_entries = df.ppe_entries.max(worst / scale);
+    }
+    let bmax = cbv.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-30);
+    df.rhs = max_by(0..n, |i| (gbv[i] - cbv[i]).abs()) / bmax;
+
+    let cs = cpu.solve_ppe(&ca, &cbv).expect("cpu solve");
+    let gs = gpu.solve_ppe().expect("gpu solve");
+    df.cpu_iters = cs.iterations;
+    df.gpu_iters = gs.iterations;
+    let gp = gpu.read_pressure().unwrap();
+    let pmax = cpu
+        .p
+        .press
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()))
+        .max(1e-30);
+    df.pressure = max_by(0..n, |i| (gp[i] - cpu.p.press[i]).abs()) / pmax;
+
+    cpu.correct(dt).expect("cpu corrector");
+    gpu.correct(dt).expect("gpu corrector");
+    let shifting = !matches!(cpu.opts.shift, ShiftForm::None);
+    if shifting {
+        cpu.shift(dt);
+        gpu.shift(dt);
+    }
+    cpu.exclude_out_of_domain();
+    gpu.finish(shifting).unwrap();
+    let mut gpart: Particles = cpu.p.clone();
+    gpu.download(&mut gpart).unwrap();
+    df.vel = max_by(nb..n, |i| d3(&gpart.vel[i], &cpu.p.vel[i])) / uref;
+    df.pos_end = max_by(0..n, |i| d3(&gpart.pos[i], &cpu.p.pos[i])) / dp;
+    cpu.time += dt;
+    df
+}
+
+fn check(df: &Diffs, what: &str) {
+    eprintln!("{what}: {df:#?}");
+    assert!(
+        df.pos_star < 1e-5,
+        "{what}: r* differs by {} dp",
+        df.pos_star
+    );
+    assert_eq!(df.neighbour_mismatch, 0, "{what}: neighbour sets differ");
+    assert!(
+        df.shepard < 1e-5,
+        "{what}: Shepard sums differ by {}",
+        df.shepard
+    );
+    assert!(
+        df.wall_vel < 1e-5,
+        "{what}: wall velocities differ by {}",
+        df.wall_vel
+    );
+    assert!(df.div < 1e-5, "{what}: D differs by {}", df.div);
+    assert_eq!(df.flag_mismatch, 0, "{what}: corrected flags differ");
+    assert!(df.lmat < 2e-4, "{what}: L differs by {}", df.lmat);
+    assert!(df.a_visc < 1e-5, "{what}: a_visc differs by {}", df.a_visc);
+    assert!(df.grad_sum < 1e-5, "{what}: S differs by {}", df.grad_sum);
+    assert!(df.tau < 1e-5, "{what}: tau differs by {}", df.tau);
+    assert!(df.u_star < 1e-5, "{what}: u* differs by {}", df.u_star);
+    assert!(
+        df.ppe_entries < 1e-5,
+        "{what}: PPE entries differ by {}",
+        df.ppe_entries
+    );
+    assert!(df.rhs < 1e-5, "{what}: PPE RHS differs by {}", df.rhs);
+    assert!(
+        df.pressure < 1e-3,
+        "{what}: pressure differs by {}",
+        df.pressure
+    );
+    assert!(
+        df.vel < 1e-3,
+        "{what}: corrected velocity differs by {}",
+        df.vel
+    );
+    assert!(
+        df.pos_end < 1e-4,
+        "{what}: final positions differ by {} dp",
+        df.pos_end
+    );
+}
+
+/// Three stage-checked steps: from rest and after the flow has started.
+fn parity(case: &Case, name: &str, mode: Option<ResidualMode>) {
+    let Some(dev) = device_or_skip(name) else {
+        return;
+    };
+    let (mut cpu, mut gpu) = solvers(dev, case, 0.0);
+    if let Some(m) = mode {
+        gpu.set_residual_mode(m).unwrap();
+    }
+    eprintln!(
+        "{name}: {} particles ({} boundary)",
+        cpu.p.len(),
+        cpu.p.n_bound
+    );
+    for k in 0..12 {
+        let dt = cpu.next_dt();
+        if k == 0 || k == 5 || k == 11 {
+            let df = step_both(&mut cpu, &mut gpu, dt);
+            check(&df, &format!("{name} step {k}"));
+        } else {
+            cpu.step(dt).expect("cpu step");
+        }
+    }
+}
+
+#[test]
+fn gpu_stage_parity_dambreak_2d() {
+    let case = dambreak_2d(0.4, 0.1, 0.2, 0.3, 0.01);
+    parity(&case, "gpu_stage_parity_dambreak_2d", None);
+}
+
+#[test]
+fn gpu_stage_parity_dambreak_2d_host_residual() {
+    let case = dambreak_2d(0.4, 0.1, 0.2, 0.3, 0.01);
+    parity(
+        &case,
+        "gpu_stage_parity_dambreak_2d_host_residual",
+        Some(ResidualMode::Host),
+    );
+}
+
+#[test]
+fn gpu_stage_parity_box_3d() {
+    let case = box_3d(0.12, 0.06, 0.08, 0.1, 0.01);
+    parity(&case, "gpu_stage_parity_box_3d", None);
+}
+
+/// 100 steps of a small dam break, independently on both (same fixed Δt): water front and
+/// pressure field agree.
+#[test]
+fn gpu_dambreak_100_steps_matches_cpu() {
+    let name = "gpu_dambreak_100_steps_matches_cpu";
+    let Some(dev) = device_or_skip(name) else {
+        return;
+    };
+    let case = dambreak_2d(0.4, 0.1, 0.2, 0.3, 0.01);
+    let (mut cpu, mut gpu) = solvers(dev, &case, 1e-3);
+    let mut it = (0usize, 0usize);
+    for _ in 0..100 {
+        let dt = cpu.next_dt();
+        it.0 += cpu
+            .step(dt)
+            .expect("cpu step")
+            .ppe
+            .map_or(0, |s| s.iterations);
+        let gdt = gpu.next_dt();
+        assert_eq!(dt, gdt);
+        it.1 += gpu
+            .step(gdt)
+            .expect("gpu step")
+            .ppe
+            .map_or(0, |s| s.iterations);
+    }
+    let mut g = cpu.p.clone();
+    gpu.download(&mut g).unwrap();
+    let nb = cpu.p.n_bound;
+    let n = cpu.p.len();
+    assert_eq!(g.len(), n);
+    let front = |p: &Particles| (nb..n).map(|i| p.pos[i][0]).fold(f64::MIN, f64::max);
+    let (fc, fg) = (front(&cpu.p), front(&g));
+    let pmax = (nb..n).map(|i| cpu.p.press[i].abs()).fold(0.0, f64::max);
+    let l2 = ((nb..n)
+        .map(|i| (g.press[i] - cpu.p.press[i]).powi(2))
+        .sum::<f64>()
+        / (nb..n).map(|i| cpu.p.press[i].powi(2)).sum::<f64>())
+    .sqrt();
+    let pinf = (nb..n)
+        .map(|i| (g.press[i] - cpu.p.press[i]).abs())
+        .fold(0.0, f64::max)
+        / pmax;
+    let dpos = max_by(nb..n, |i| d3(&g.pos[i], &cpu.p.pos[i])) / case.dp;
+    eprintln!(
+        "{name}: t = {:.3} s, front CPU {fc:.5} GPU {fg:.5} m (Δ {:.2e} dp); pressure rel L2 {l2:.2e}, \
+         max {pinf:.2e} of max p {pmax:.1} Pa; max |Δr| {dpos:.2e} dp; PPE iterations CPU {} GPU {}",
+        cpu.time,
+        (fg - fc).abs() / case.dp,
+        it.0,
+        it.1
+    );
+    assert!(
+        (fg - fc).abs() < 0.05 * case.dp,
+        "front differs by {} m",
+        fg - fc
+    );
+    assert!(l2 < 1e-2, "pressure field differs: rel L2 {l2}");
+}
+
+#[test]
+fn missing_adapter_is_an_error_not_a_panic() {
+    // Whatever this machine has, asking never panics and the description is printable.
+    let s = super::describe_adapter();
+    eprintln!("adapter: {s}");
+    assert!(!s.is_empty());
+}
