@@ -112,6 +112,38 @@ pub fn groups(items: u32) -> (u32, u32) {
     }
 }
 
+/// The bind group of `bufs` bound to bindings 0, 1, 2, … of module `m`.
+pub fn bind_group(dev: &GpuDevice, m: &Module, bufs: &[&wgpu::Buffer]) -> wgpu::BindGroup {
+    assert_eq!(bufs.len(), m.nbind, "binding count");
+    let entries: Vec<wgpu::BindGroupEntry> = bufs
+        .iter()
+        .enumerate()
+        .map(|(k, b)| wgpu::BindGroupEntry {
+            binding: k as u32,
+            resource: b.as_entire_binding(),
+        })
+        .collect();
+    dev.device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout: &m.layout,
+        entries: &entries,
+    })
+}
+
+/// Records one dispatch of `entry` into an open compute pass (wgpu orders dispatches of a
+/// pass and inserts the storage barriers between them).
+pub fn record(
+    pass: &mut wgpu::ComputePass<'_>,
+    m: &Module,
+    entry: &str,
+    bg: &wgpu::BindGroup,
+    grid: (u32, u32),
+) {
+    pass.set_pipeline(m.pipeline(entry));
+    pass.set_bind_group(0, bg, &[]);
+    pass.dispatch_workgroups(grid.0, grid.1, 1);
+}
+
 /// Encodes one dispatch of `entry` with `bufs` bound to bindings 0, 1, 2, … .
 pub fn dispatch(
     dev: &GpuDevice,
@@ -121,27 +153,12 @@ pub fn dispatch(
     bufs: &[&wgpu::Buffer],
     grid: (u32, u32),
 ) {
-    assert_eq!(bufs.len(), m.nbind, "binding count of {entry}");
-    let entries: Vec<wgpu::BindGroupEntry> = bufs
-        .iter()
-        .enumerate()
-        .map(|(k, b)| wgpu::BindGroupEntry {
-            binding: k as u32,
-            resource: b.as_entire_binding(),
-        })
-        .collect();
-    let bg = dev.device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: None,
-        layout: &m.layout,
-        entries: &entries,
-    });
+    let bg = bind_group(dev, m, bufs);
     let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
         label: Some(entry),
         timestamp_writes: None,
     });
-    pass.set_pipeline(m.pipeline(entry));
-    pass.set_bind_group(0, &bg, &[]);
-    pass.dispatch_workgroups(grid.0, grid.1, 1);
+    record(&mut pass, m, entry, &bg, grid);
 }
 
 /// A storage buffer of `bytes` (at least 16), checked against the binding limit.

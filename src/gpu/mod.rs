@@ -10,6 +10,14 @@
 //! size; every per-pair term and local sum is f32; the PPE is solved by f32 BiCGSTAB inside an
 //! outer defect correction whose residual is f64 (in shaders with `SHADER_F64`, else on the
 //! CPU), so the returned pressure meets the same `tol` as the CPU's f64 solve.
+//!
+//! Why cell-relative positions rather than absolute f32: absolute f32 coordinates carry an
+//! ulp of 1.2e-7 m at 1.6 m (CaseDambreakVal2D's tank), i.e. 5e-5 dp at dp = 0.0025, which
+//! becomes a ~2e-5 relative error of every r_ij and ~1e-4 in the kernel sums — above the
+//! f32 summation error (~1e-6) the parity tests hold the GPU to. Cell-relative offsets round at
+//! ~6e-8 of a cell edge (≈ 2e-7 dp); measured r* differences to the CPU's f64 are 1–3e-7 dp
+//! (tests in `gpu::tests`). The cost is one integer vec3 per particle and a renormalisation
+//! (floor) after every position update.
 
 pub mod device;
 mod kernels;

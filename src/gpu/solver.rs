@@ -20,7 +20,9 @@ use crate::sph::kernel::{Kernel, KernelKind};
 use crate::sph::state::Particles;
 
 use super::device::{GpuDevice, GpuError};
-use super::kernels::{dispatch, groups, read, read_at, storage, uniform, write, Module, NPART};
+use super::kernels::{
+    bind_group, dispatch, groups, read, read_at, record, storage, uniform, write, Module, NPART,
+};
 
 /// Uniform parameters, laid out as `struct Params` in `shaders/common.wgsl`.
 #[repr(C)]
@@ -231,6 +233,9 @@ pub struct GpuIsph {
     nnz: usize,
 }
 
+/// One recorded dispatch: entry point, bind group, workgroup grid.
+type Planned<'a> = (&'a str, wgpu::BindGroup, (u32, u32));
+
 /// Inner f32 BiCGSTAB iterations enqueued between two convergence read-backs.
 const CHUNK: usize = 8;
 
@@ -292,6 +297,11 @@ impl GpuIsph {
         Ok(s)
     }
 
+    /// The adapter this solver runs on (for Run.out).
+    pub fn adapter(&self) -> &super::device::AdapterReport {
+        &self.dev.report
+    }
+
     /// Number of particles (boundary + fluid).
     pub fn len(&self) -> usize {
         self.host.len()
@@ -322,8 +332,8 @@ impl GpuIsph {
 
     fn to_gpos(&self, r: &[f64; 3]) -> GPos {
         let mut g = GPos::default();
-        for a in 0..3 {
-            let q = r[a] - self.origin[a];
+        for (a, &x) in r.iter().enumerate() {
+            let q = x - self.origin[a];
             let c = (q / self.cell).floor();
             g.c[a] = c as i32;
             g.o[a] = (q - c * self.cell) as f32;
@@ -331,12 +341,8 @@ impl GpuIsph {
         g
     }
 
-    fn from_gpos(&self, g: &GPos) -> [f64; 3] {
-        let mut r = [0.0; 3];
-        for a in 0..3 {
-            r[a] = self.origin[a] + g.c[a] as f64 * self.cell + g.o[a] as f64;
-        }
-        r
+    fn pos_of(&self, g: &GPos) -> [f64; 3] {
+        std::array::from_fn(|a| self.origin[a] + g.c[a] as f64 * self.cell + g.o[a] as f64)
     }
 
     /// Replaces the device state by `p` (same particle roles; e.g. a restart, or a resync
@@ -418,7 +424,9 @@ impl GpuIsph {
         dt
     }
 
-    /// One projection step, the stages in CpuIsph::step's order.
+    /// One projection step, the stages in CpuIsph::step's order. The stage times of the
+    /// report are host wall times: stages without a read-back only enqueue work, so the
+    /// waits show up in the next stage that reads back (neighbours, solve, corrector).
     pub fn step(&mut self, dt: f64) -> Result<StepReport, GpuError> {
         let mut rep = StepReport {
             dt,
@@ -793,7 +801,9 @@ impl GpuIsph {
             converged: matches!(status, SolveStatus::Converged | SolveStatus::ZeroRhs),
             status,
         };
-        if !stats.converged && !(stats.rel_residual < 1e3 * tol) {
+        // As CpuIsph::solve_ppe: a near miss (< 10³ tol) is accepted, NaN is not.
+        let near = stats.rel_residual < 1e3 * tol;
+        if !stats.converged && !near {
             return Err(StepError::PpeDiverged {
                 res: stats.rel_residual,
                 iters: stats.iterations,
@@ -850,98 +860,40 @@ impl GpuIsph {
         write(d, &b.sc, &sc);
         let g = groups(self.n());
         let (pr, rs, cl, vl) = (&b.params, &b.row_start, &b.cols, &b.vals);
+        // The eleven dispatches of one iteration; their bind groups are built once per solve.
+        let bg = |v: [&wgpu::Buffer; 5]| {
+            bind_group(d, m, &[pr, rs, cl, vl, &b.sc, v[0], v[1], v[2], v[3], v[4]])
+        };
+        let one = (1, 1);
+        let np = (NPART, 1);
+        let plan: Vec<Planned> = vec![
+            // ρ' = (r̂, r), ‖r‖²; convergence test, β
+            ("dot2", bg([&b.rhat, &b.r, &b.r, &b.r, &b.part]), np),
+            ("sc_rho", bg([&b.rhat, &b.r, &b.r, &b.r, &b.part]), one),
+            ("upd_p", bg([&b.p, &b.r, &b.v, &b.phat, &b.part]), g),
+            ("spmv", bg([&b.phat, &b.v, &b.t, &b.t, &b.part]), g),
+            // α = ρ/(r̂, v)
+            ("dot2", bg([&b.rhat, &b.v, &b.rhat, &b.v, &b.part]), np),
+            ("sc_alpha", bg([&b.rhat, &b.v, &b.rhat, &b.v, &b.part]), one),
+            ("upd_s", bg([&b.r, &b.v, &b.t, &b.shat, &b.part]), g),
+            ("spmv", bg([&b.shat, &b.t, &b.v, &b.v, &b.part]), g),
+            // ω = (t, s)/(t, t)
+            ("dot2", bg([&b.t, &b.r, &b.t, &b.t, &b.part]), np),
+            ("sc_omega", bg([&b.t, &b.r, &b.t, &b.t, &b.part]), one),
+            ("upd_x", bg([&b.d, &b.phat, &b.shat, &b.r, &b.t]), g),
+        ];
         let done_it = loop {
             let mut enc = self.encoder();
-            for _ in 0..CHUNK {
-                // ρ' = (r̂, r), ‖r‖²
-                dispatch(
-                    d,
-                    &mut enc,
-                    m,
-                    "dot2",
-                    &[pr, rs, cl, vl, &b.sc, &b.rhat, &b.r, &b.r, &b.r, &b.part],
-                    (NPART, 1),
-                );
-                dispatch(
-                    d,
-                    &mut enc,
-                    m,
-                    "sc_rho",
-                    &[pr, rs, cl, vl, &b.sc, &b.rhat, &b.r, &b.r, &b.r, &b.part],
-                    (1, 1),
-                );
-                dispatch(
-                    d,
-                    &mut enc,
-                    m,
-                    "upd_p",
-                    &[pr, rs, cl, vl, &b.sc, &b.p, &b.r, &b.v, &b.phat, &b.part],
-                    g,
-                );
-                dispatch(
-                    d,
-                    &mut enc,
-                    m,
-                    "spmv",
-                    &[pr, rs, cl, vl, &b.sc, &b.phat, &b.v, &b.t, &b.t, &b.part],
-                    g,
-                );
-                dispatch(
-                    d,
-                    &mut enc,
-                    m,
-                    "dot2",
-                    &[pr, rs, cl, vl, &b.sc, &b.rhat, &b.v, &b.rhat, &b.v, &b.part],
-                    (NPART, 1),
-                );
-                dispatch(
-                    d,
-                    &mut enc,
-                    m,
-                    "sc_alpha",
-                    &[pr, rs, cl, vl, &b.sc, &b.rhat, &b.v, &b.rhat, &b.v, &b.part],
-                    (1, 1),
-                );
-                dispatch(
-                    d,
-                    &mut enc,
-                    m,
-                    "upd_s",
-                    &[pr, rs, cl, vl, &b.sc, &b.r, &b.v, &b.t, &b.shat, &b.part],
-                    g,
-                );
-                dispatch(
-                    d,
-                    &mut enc,
-                    m,
-                    "spmv",
-                    &[pr, rs, cl, vl, &b.sc, &b.shat, &b.t, &b.v, &b.v, &b.part],
-                    g,
-                );
-                dispatch(
-                    d,
-                    &mut enc,
-                    m,
-                    "dot2",
-                    &[pr, rs, cl, vl, &b.sc, &b.t, &b.r, &b.t, &b.t, &b.part],
-                    (NPART, 1),
-                );
-                dispatch(
-                    d,
-                    &mut enc,
-                    m,
-                    "sc_omega",
-                    &[pr, rs, cl, vl, &b.sc, &b.t, &b.r, &b.t, &b.t, &b.part],
-                    (1, 1),
-                );
-                dispatch(
-                    d,
-                    &mut enc,
-                    m,
-                    "upd_x",
-                    &[pr, rs, cl, vl, &b.sc, &b.d, &b.phat, &b.shat, &b.r, &b.t],
-                    g,
-                );
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("bicgstab"),
+                    timestamp_writes: None,
+                });
+                for _ in 0..CHUNK {
+                    for (entry, group, grid) in &plan {
+                        record(&mut pass, m, entry, group, *grid);
+                    }
+                }
             }
             self.submit(enc);
             let s: Vec<f32> = read(d, &b.sc, 16)?;
@@ -1051,7 +1003,7 @@ impl GpuIsph {
 
     /// Adopts the shifted positions and excludes fluid that left the domain (host round trip,
     /// only in steps where some did).
-    pub fn finish(&mut self, shifted: bool) -> Result<Vec<(u32, [f64; 3], [f64; 3])>, GpuError> {
+    pub fn finish(&mut self, shifted: bool) -> Result<Excluded, GpuError> {
         self.prm.use_shift = shifted as u32;
         self.write_params();
         {
@@ -1087,7 +1039,7 @@ impl GpuIsph {
         let gp: Vec<GPos> = read(&self.dev, &self.b.pos, n)?;
         let v: Vec<[f32; 4]> = read(&self.dev, &self.b.vel, n)?;
         *p = self.host.clone();
-        p.pos = gp.iter().map(|g| self.from_gpos(g)).collect();
+        p.pos = gp.iter().map(|g| self.pos_of(g)).collect();
         p.vel = v
             .iter()
             .map(|u| [u[0] as f64, u[1] as f64, u[2] as f64])
@@ -1119,7 +1071,7 @@ impl GpuIsph {
     /// r* (f64 from cell + offset).
     pub fn read_pos_star(&self) -> Result<Vec<[f64; 3]>, GpuError> {
         let gp: Vec<GPos> = read(&self.dev, &self.b.pos_s, self.len())?;
-        Ok(gp.iter().map(|g| self.from_gpos(g)).collect())
+        Ok(gp.iter().map(|g| self.pos_of(g)).collect())
     }
 
     /// The neighbour lists (the PPE rows without their diagonal).
@@ -1209,6 +1161,9 @@ impl GpuIsph {
     }
 }
 
+/// Idp, position and velocity of the fluid particles a step excluded (as in StepReport).
+pub type Excluded = Vec<(u32, [f64; 3], [f64; 3])>;
+
 /// What the corrector reports.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct CorrectStats {
@@ -1280,7 +1235,7 @@ fn make_params(
         if ph.dim2 && a == 1 {
             continue;
         }
-        dims[a] = ((ext / cell).floor() as u32).max(0) + 1;
+        dims[a] = (ext / cell).floor().max(0.0) as u32 + 1;
     }
     let (shift_kind, shift_coef) = match o.shift {
         ShiftForm::None => (0, 0.0),
@@ -1419,7 +1374,7 @@ fn alloc(
 }
 
 /// CpuIsph::exclude_out_of_domain on a downloaded state.
-fn exclude_out_of_domain(p: &mut Particles, phys: &Physics) -> Vec<(u32, [f64; 3], [f64; 3])> {
+fn exclude_out_of_domain(p: &mut Particles, phys: &Physics) -> Excluded {
     let nb = p.n_bound;
     let (lo, hi) = (phys.domain_min, phys.domain_max);
     let axes: &[usize] = if phys.dim2 { &[0, 2] } else { &[0, 1, 2] };
