@@ -5,7 +5,7 @@
 //! ```
 //!
 //! Runs `steps` steps (default 50, after 3 warm-up steps) with the same fixed Δt on the CPU
-//! (rayon) and the GPU, and prints seconds per step, microseconds per million particle-steps,
+//! (rayon) and the GPU, and prints seconds per step, seconds per million particle-steps,
 //! mean PPE iterations, and the CPU/GPU difference at the end (pressure relative L2 and max,
 //! position max in dp).
 
@@ -81,15 +81,16 @@ fn main() {
     run_gpu(&mut gpu, 3);
     let (tc, ic) = run_cpu(&mut cpu, steps);
     let (tg, ig) = run_gpu(&mut gpu, steps);
-    let mps = |t: f64| t / (steps as f64 * n as f64 / 1e6) * 1e6;
+    // Seconds per million particle-steps.
+    let mps = |t: f64| t / (steps as f64 * n as f64 / 1e6);
     println!(
-        "CPU: {:.4} s/step, {:.1} µs per million particle-steps, {:.1} PPE iterations/step",
+        "CPU: {:.4} s/step, {:.3} s per million particle-steps, {:.1} PPE iterations/step",
         tc / steps as f64,
         mps(tc),
         ic as f64 / steps as f64
     );
     println!(
-        "GPU: {:.4} s/step, {:.1} µs per million particle-steps, {:.1} PPE iterations/step (f32 inner)",
+        "GPU: {:.4} s/step, {:.3} s per million particle-steps, {:.1} PPE iterations/step (f32 inner)",
         tg / steps as f64,
         mps(tg),
         ig as f64 / steps as f64

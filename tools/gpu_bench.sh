@@ -7,7 +7,7 @@
 # in the GenCase fixture). The dp variants need a GenCase: set GENCASE to DualSPHysics's
 # GenCase binary (or `isph gencase` once built); the command gets `<Def> <out> -save:all
 # -dp:<dp>`. Without one, the fixture's dp = 0.01 Val2D case is benchmarked instead (said in
-# the log). Each case runs examples/gpu_bench.rs: s/step, µs per million particle-steps,
+# the log). Each case runs examples/gpu_bench.rs: s/step, s per million particle-steps,
 # PPE iterations, CPU/GPU difference. Output: stdout and $OUT_DIR/gpu_bench.txt.
 set -euo pipefail
 STEPS=${1:-50}

@@ -403,6 +403,7 @@ fn gpu_dambreak_100_steps_matches_cpu() {
     let case = dambreak_2d(0.4, 0.1, 0.2, 0.3, 0.01);
     let (mut cpu, mut gpu) = solvers(dev, &case, 1e-3);
     let mut it = (0usize, 0usize);
+    let mut times = crate::isph::step::StageTimes::default();
     for _ in 0..100 {
         let dt = cpu.next_dt();
         it.0 += cpu
@@ -412,12 +413,11 @@ fn gpu_dambreak_100_steps_matches_cpu() {
             .map_or(0, |s| s.iterations);
         let gdt = gpu.next_dt();
         assert_eq!(dt, gdt);
-        it.1 += gpu
-            .step(gdt)
-            .expect("gpu step")
-            .ppe
-            .map_or(0, |s| s.iterations);
+        let rep = gpu.step(gdt).expect("gpu step");
+        it.1 += rep.ppe.map_or(0, |s| s.iterations);
+        times += rep.timings;
     }
+    eprintln!("{name}: GPU host-side seconds per stage over 100 steps: {times:?}");
     let mut g = cpu.p.clone();
     gpu.download(&mut g).unwrap();
     let nb = cpu.p.n_bound;
