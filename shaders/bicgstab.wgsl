@@ -39,12 +39,14 @@ fn spmv(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     vb[i] = s;
 }
 
-// dot2: partial sums of (va·vb) and (vc·vd) per workgroup (grid-stride over NPART groups).
+// dot2: partial sums of (va·vb) and (vc·vd) per workgroup (grid-stride; at most NPART groups,
+// as many as the vector needs: the unused partial slots stay zero).
 @compute @workgroup_size(256)
-fn dot2(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
+fn dot2(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
+        @builtin(local_invocation_id) lid: vec3<u32>) {
     var s0 = 0.0;
     var s1 = 0.0;
-    for (var i = wid.x * WG + lid.x; i < P.n; i += NPART * WG) {
+    for (var i = wid.x * WG + lid.x; i < P.n; i += nwg.x * WG) {
         s0 += va[i] * vb[i];
         s1 += vc[i] * vd[i];
     }

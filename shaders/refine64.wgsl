@@ -16,10 +16,11 @@ const NPART: u32 = 256u;
 var<workgroup> red: array<f64, 512>;
 
 @compute @workgroup_size(256)
-fn residual(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
+fn residual(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
+            @builtin(local_invocation_id) lid: vec3<u32>) {
     var s_rr = f64(0.0);
     var s_bb = f64(0.0);
-    for (var i = wid.x * WG + lid.x; i < P.n; i += NPART * WG) {
+    for (var i = wid.x * WG + lid.x; i < P.n; i += nwg.x * WG) {
         var acc = f64(rhs[i]);
         for (var k = row_start[i]; k < row_start[i + 1u]; k++) {
             acc -= f64(vals[k]) * x[cols[k]];

@@ -395,6 +395,12 @@ impl GpuIsph {
         self.prm.n
     }
 
+    /// Workgroups of the reductions: one per 256 entries up to NPART. The partial buffers are
+    /// reallocated (zeroed) whenever n changes, so slots beyond this count hold zeros.
+    fn npart(&self) -> u32 {
+        self.n().div_ceil(super::kernels::WG).clamp(1, NPART)
+    }
+
     fn encoder(&self) -> wgpu::CommandEncoder {
         self.dev.device.create_command_encoder(&Default::default())
     }
@@ -831,7 +837,7 @@ impl GpuIsph {
             p64,
             &b.bsw,
         ];
-        dispatch(&self.dev, &mut enc, m, "residual", &bufs, (NPART, 1));
+        dispatch(&self.dev, &mut enc, m, "residual", &bufs, (self.npart(), 1));
         self.submit(enc);
         let part: Vec<f64> = read(&self.dev, p64, 2 * NPART as usize)?;
         let rr: f64 = part[..NPART as usize].iter().sum();
@@ -865,7 +871,7 @@ impl GpuIsph {
             bind_group(d, m, &[pr, rs, cl, vl, &b.sc, v[0], v[1], v[2], v[3], v[4]])
         };
         let one = (1, 1);
-        let np = (NPART, 1);
+        let np = (self.npart(), 1);
         let plan: Vec<Planned> = vec![
             // ρ' = (r̂, r), ‖r‖²; convergence test, β
             ("dot2", bg([&b.rhat, &b.r, &b.r, &b.r, &b.part]), np),
