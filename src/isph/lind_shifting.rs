@@ -32,7 +32,12 @@ pub fn shifts(
             let mut grad_c = [0.0; 3];
             let mut normal = [0.0; 3];
             let mut div = 0.0;
-            let mut wall = (phys.dp * phys.dp, usize::MAX);
+            let clamp2 = if opts.wall_clamp {
+                phys.dp * phys.dp
+            } else {
+                0.0
+            };
+            let mut wall = (clamp2, usize::MAX);
             for &j in nl.of(i) {
                 let j = j as usize;
                 let rij = sub(&p.pos[i], &p.pos[j]);

@@ -74,6 +74,12 @@ pub struct IsphOptions {
     pub dt_max: f64,
     /// Fixed time step when > 0.
     pub dt_fixed: f64,
+    /// Walls sticking out above the water do not count in the free-surface indicator
+    /// (docs/decisions.md). Off: every wall particle with fluid in reach counts.
+    pub wet_walls: bool,
+    /// Non-penetration clamp along the wall normals and no shifting towards walls (spec §4.8,
+    /// §6.4).
+    pub wall_clamp: bool,
     /// Clamp wall pressures at zero after the solve (no wall suction at the free surface).
     pub wall_p_nonneg: bool,
     /// Stop when a fluid speed exceeds this multiple of the reference speed √(g·H).
@@ -102,6 +108,8 @@ impl IsphOptions {
             dt_fixed: 0.0,
             max_speed_factor: 50.0,
             wall_p_nonneg: false,
+            wet_walls: true,
+            wall_clamp: true,
         }
     }
 }

@@ -294,6 +294,11 @@ impl CpuIsph {
             self.up,
             &mut self.bsweep,
         );
+        if !self.opts.wet_walls {
+            for (a, s) in self.bsweep.active.iter_mut().zip(&self.bsweep.shepard) {
+                *a = *s > 0.0;
+            }
+        }
     }
 
     /// Velocity of neighbour `j` as seen by the fluid (mirrored on walls).
@@ -618,7 +623,11 @@ impl CpuIsph {
         let ustar = &self.u_star;
         let shepard = &self.bsweep.shepard;
         let wall_vel = &self.wall_vel;
-        let clamp2 = self.phys.dp * self.phys.dp;
+        let clamp2 = if self.opts.wall_clamp {
+            self.phys.dp * self.phys.dp
+        } else {
+            0.0
+        };
         let normals = &self.p.wall_normal;
         let new_vel: Vec<([f64; 3], usize)> = (nb..n)
             .into_par_iter()
@@ -769,4 +778,23 @@ fn clamp_towards_wall(u: &[f64; 3], vw: &[f64; 3], n: &[f64; 3]) -> [f64; 3] {
 #[inline]
 pub(crate) fn scale(v: &[f64; 3], s: f64) -> [f64; 3] {
     [v[0] * s, v[1] * s, v[2] * s]
+}
+
+/// Read-only views of the stage results, for the GPU backend's stage-by-stage parity checks.
+impl CpuIsph {
+    pub fn stage_pos_star(&self) -> &[[f64; 3]] {
+        &self.pos_star
+    }
+    pub fn stage_neighbours(&self) -> &NeighbourList {
+        &self.nl
+    }
+    pub fn stage_boundary(&self) -> &BoundarySweep {
+        &self.bsweep
+    }
+    pub fn stage_fluid(&self) -> &FluidSweep {
+        &self.fsweep
+    }
+    pub fn stage_u_star(&self) -> &[[f64; 3]] {
+        &self.u_star
+    }
 }
