@@ -6,6 +6,7 @@
 
 pub mod args;
 pub mod dropin;
+pub mod measuretool;
 pub mod partvtk;
 pub mod run;
 
@@ -114,6 +115,7 @@ fn dispatch(tool: &str, args: &[String]) -> i32 {
         "run" => run::main(args),
         "partvtk" => partvtk::partvtk_main(args),
         "partvtkout" => partvtk::partvtkout_main(args),
+        "measuretool" => measuretool::main(args),
         other => {
             eprintln!("*** Exception: `{other}` is not built yet in this version of isph.");
             1

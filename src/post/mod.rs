@@ -24,6 +24,7 @@ pub mod derived;
 pub mod error;
 pub mod filters;
 pub mod forces;
+pub mod measuretool;
 pub mod output;
 pub mod partvtk;
 pub mod partvtkout;

@@ -1,0 +1,235 @@
+//! SPH interpolation at arbitrary points, as MeasureTool does it: Wendland kernel with the
+//! run's `h`, particle volumes `m/ρ`, Shepard normalisation ("kernel correction") when the
+//! kernel sum reaches `kclimit`, otherwise the dummy value (or the raw sum), and the free
+//! surface of vertical point lines from the kernel sum.
+//!
+//! Sums are accumulated in double and the result rounded to float, which reproduces the real
+//! tool's float output of the fixtures.
+
+use std::collections::HashMap;
+
+/// Wendland C2 kernel (support 2h), 2-D or 3-D normalisation as DualSPHysics.
+#[derive(Debug, Clone, Copy)]
+pub struct Kernel {
+    h: f64,
+    alpha: f64,
+}
+
+impl Kernel {
+    /// Kernel of smoothing length `h`; `dim2` selects `7/(4πh²)` instead of `21/(16πh³)`.
+    pub fn new(h: f64, dim2: bool) -> Self {
+        let pi = std::f64::consts::PI;
+        let alpha = if dim2 {
+            7.0 / (4.0 * pi * h * h)
+        } else {
+            21.0 / (16.0 * pi * h * h * h)
+        };
+        Self { h, alpha }
+    }
+
+    /// Support radius 2h.
+    pub fn radius(&self) -> f64 {
+        2.0 * self.h
+    }
+
+    /// W(r) from r²; zero outside the support.
+    pub fn w(&self, r2: f64) -> f64 {
+        let q = r2.sqrt() / self.h;
+        if q >= 2.0 {
+            return 0.0;
+        }
+        let wq = 1.0 - 0.5 * q;
+        let wq2 = wq * wq;
+        self.alpha * wq2 * wq2 * (2.0 * q + 1.0)
+    }
+}
+
+/// Particles bucketed in cells of size 2h, so each point only visits nearby particles.
+pub struct CellGrid<'a> {
+    pos: &'a [[f64; 3]],
+    cell: f64,
+    dim2: bool,
+    cells: HashMap<[i64; 3], Vec<usize>>,
+}
+
+impl<'a> CellGrid<'a> {
+    /// Buckets `pos`; in 2-D the y coordinate is ignored.
+    pub fn new(pos: &'a [[f64; 3]], radius: f64, dim2: bool) -> Self {
+        let cell = if radius > 0.0 && radius.is_finite() {
+            radius
+        } else {
+            1.0
+        };
+        let mut cells: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
+        for (i, p) in pos.iter().enumerate() {
+            cells.entry(key(p, cell, dim2)).or_default().push(i);
+        }
+        Self {
+            pos,
+            cell,
+            dim2,
+            cells,
+        }
+    }
+
+    /// Calls `f(j, r²)` for every particle within `radius` of `p`, in particle order within
+    /// each cell.
+    pub fn for_near(&self, p: &[f64; 3], radius: f64, mut f: impl FnMut(usize, f64)) {
+        let k = key(p, self.cell, self.dim2);
+        let r2max = radius * radius;
+        let ys: &[i64] = if self.dim2 { &[0] } else { &[-1, 0, 1] };
+        for dx in -1..=1 {
+            for &dy in ys {
+                for dz in -1..=1 {
+                    let Some(list) = self.cells.get(&[k[0] + dx, k[1] + dy, k[2] + dz]) else {
+                        continue;
+                    };
+                    for &j in list {
+                        let q = &self.pos[j];
+                        let ddy = if self.dim2 { 0.0 } else { p[1] - q[1] };
+                        let r2 = (p[0] - q[0]).powi(2) + ddy * ddy + (p[2] - q[2]).powi(2);
+                        if r2 < r2max {
+                            f(j, r2);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn key(p: &[f64; 3], cell: f64, dim2: bool) -> [i64; 3] {
+    let c = |x: f64| (x / cell).floor().clamp(-1e15, 1e15) as i64;
+    [c(p[0]), if dim2 { 0 } else { c(p[1]) }, c(p[2])]
+}
+
+/// Kernel-correction settings (`-kclimit`, `-kcusedummy`, `-kcdummy`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KcRule {
+    /// Minimum kernel sum for Shepard normalisation.
+    pub limit: f64,
+    /// Below the limit, write `dummy` instead of the raw sum.
+    pub use_dummy: bool,
+    /// Value written below the limit.
+    pub dummy: f64,
+}
+
+impl Default for KcRule {
+    fn default() -> Self {
+        Self {
+            limit: 0.5,
+            use_dummy: true,
+            dummy: 0.0,
+        }
+    }
+}
+
+/// Interpolation of `nchan` per-particle channels (`chan[c][j]`) at `points`.
+/// Returns the kernel sums and, per channel, the values at every point.
+pub fn interpolate(
+    grid: &CellGrid<'_>,
+    kernel: &Kernel,
+    vol: &[f64],
+    chan: &[Vec<f64>],
+    points: &[[f64; 3]],
+    rule: KcRule,
+) -> (Vec<f64>, Vec<Vec<f64>>) {
+    let mut kcs = Vec::with_capacity(points.len());
+    let mut out = vec![Vec::with_capacity(points.len()); chan.len()];
+    let mut sums = vec![0.0f64; chan.len()];
+    for p in points {
+        sums.iter_mut().for_each(|s| *s = 0.0);
+        let mut kc = 0.0;
+        grid.for_near(p, kernel.radius(), |j, r2| {
+            let wv = kernel.w(r2) * vol[j];
+            kc += wv;
+            for (s, c) in sums.iter_mut().zip(chan) {
+                *s += c[j] * wv;
+            }
+        });
+        for (o, s) in out.iter_mut().zip(&sums) {
+            o.push(if kc >= rule.limit {
+                s / kc
+            } else if rule.use_dummy {
+                rule.dummy
+            } else {
+                *s
+            });
+        }
+        kcs.push(kc);
+    }
+    (kcs, out)
+}
+
+/// Free-surface height along one vertical line of points (`z` ascending) with kernel sums
+/// `kc`: the highest crossing of `threshold`, linearly interpolated between the last point at
+/// or above it and the first one below it going up. A line whose top point is still "in the
+/// fluid" gives the top z; a line with no fluid gives its lowest z.
+pub fn elevation(z: &[f64], kc: &[f64], threshold: f64) -> f64 {
+    let n = z.len().min(kc.len());
+    if n == 0 {
+        return 0.0;
+    }
+    match (0..n).rev().find(|&k| kc[k] >= threshold) {
+        None => z[0],
+        Some(k) if k + 1 == n => z[k],
+        Some(k) => {
+            let (k0, k1) = (kc[k], kc[k + 1]);
+            let t = if k0 > k1 {
+                (k0 - threshold) / (k0 - k1)
+            } else {
+                0.0
+            };
+            z[k] + (z[k + 1] - z[k]) * t
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kernel_integrates_to_one_in_2d() {
+        let h = 0.02;
+        let k = Kernel::new(h, true);
+        let dx = h / 50.0;
+        let mut s = 0.0;
+        for i in -110..=110 {
+            for j in -110..=110 {
+                let r2 = (f64::from(i) * dx).powi(2) + (f64::from(j) * dx).powi(2);
+                s += k.w(r2) * dx * dx;
+            }
+        }
+        assert!((s - 1.0).abs() < 1e-3, "{s}");
+    }
+
+    #[test]
+    fn shepard_reproduces_a_constant() {
+        let pos: Vec<[f64; 3]> = (0..100)
+            .map(|i| [f64::from(i % 10) * 0.01, 0.0, f64::from(i / 10) * 0.01])
+            .collect();
+        let vol = vec![1e-4; 100];
+        let k = Kernel::new(0.0141, true);
+        let g = CellGrid::new(&pos, k.radius(), true);
+        let (kc, v) = interpolate(
+            &g,
+            &k,
+            &vol,
+            &[vec![7.0; 100]],
+            &[[0.045, 0.0, 0.045], [5.0, 0.0, 5.0]],
+            KcRule::default(),
+        );
+        assert!((kc[0] - 1.0).abs() < 0.05);
+        assert!((v[0][0] - 7.0).abs() < 1e-12);
+        assert_eq!(v[0][1], 0.0);
+    }
+
+    #[test]
+    fn elevation_crossing() {
+        let z = [0.0, 1.0, 2.0, 3.0];
+        assert_eq!(elevation(&z, &[1.0, 1.0, 0.2, 0.0], 0.6), 1.5);
+        assert_eq!(elevation(&z, &[0.0; 4], 0.4), 0.0);
+        assert_eq!(elevation(&z, &[1.0; 4], 0.4), 3.0);
+    }
+}
