@@ -104,9 +104,12 @@ fn output_bases(cmd: &str) -> Vec<String> {
         .collect()
 }
 
+/// Text lines and binary blocks `(element type, bytes)` of a VTK file.
+type VtkParts = (Vec<String>, Vec<(String, Vec<u8>)>);
+
 /// Splits a legacy binary VTK (PartVTK/MeasureTool flavour) into text lines and binary blocks
 /// `(element type, bytes)`.
-fn vtk_blocks(b: &[u8]) -> Option<(Vec<String>, Vec<(String, Vec<u8>)>)> {
+fn vtk_blocks(b: &[u8]) -> Option<VtkParts> {
     let size = |t: &str| match t {
         "float" | "int" | "unsigned_int" => Some(4),
         "double" => Some(8),
