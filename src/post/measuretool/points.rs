@@ -70,7 +70,7 @@ fn count_to_end(b: f64, s: f64, e: f64) -> Option<usize> {
         return Some(1);
     }
     let n = (e - b) / s;
-    if n.is_nan() || n < -1e-9 || n > 1e8 {
+    if !(-1e-9..=1e8).contains(&n) {
         return None;
     }
     Some((n + 1e-6).floor() as usize + 1)
