@@ -3,12 +3,18 @@
 //! Computing 56), used as a preconditioner for BiCGSTAB.
 //!
 //! Setup per level: strength graph ([`strength`]) → greedy aggregation ([`aggregate`]) →
-//! tentative prolongator `T` → smoothed `P = (I − ω D⁻¹A) T`, `ω = 4/(3ρ(D⁻¹A))`
-//! ([`prolong`]) → Galerkin coarse matrix `A_c = Pᵀ A P`. The PPE matrix is non-symmetric
-//! but close to a symmetric M-matrix, so the restriction is `R = Pᵀ` (stored explicitly so
-//! restriction is a row-parallel SpMV); a Petrov–Galerkin `R` built from `Aᵀ` would double
-//! the setup for little gain on near-symmetric rows. Coarsening stops at
-//! [`AmgOptions::max_coarse`] unknowns (dense LU there) or when it stalls.
+//! tentative prolongator `T` → smoothed `P = (I − ω D_F⁻¹ A_F) T`, `ω = 4/(3ρ(D⁻¹A))`, with
+//! the filtered matrix `A_F` (strong entries only, weak ones lumped on the diagonal)
+//! ([`prolong`]) → coarse matrix `A_c = R A P` (row-parallel sparse products). Coarsening
+//! stops at [`AmgOptions::max_coarse`] unknowns (dense LU there) or when it stalls.
+//!
+//! **Restriction.** The default is Petrov–Galerkin, `R = ((I − ω D_F⁻¹ A_Fᵀ) T)ᵀ`
+//! (Sala & Tuminaro 2008), which equals `Pᵀ` for symmetric A. The plain Galerkin choice
+//! `R = Pᵀ` was measured first: with the non-symmetric interpolation (wall) rows the
+//! stationary V-cycle *diverged* (residual growth ×2.5 per cycle at 80k, ×8 at 320k; the
+//! growing mode sat on the wall rows) and BiCGSTAB counts grew 6 → 19 from 20k to 320k. The
+//! Petrov–Galerkin R fixes this (5–6 iterations, flat) and is built row by row from the
+//! aggregates without forming `Aᵀ`. `Restriction::Transpose` remains available.
 //!
 //! Rows are first rescaled ([`RowScaling`]) so that all diagonals are positive: the raw PPE
 //! has negative Laplacian diagonals next to +1 identity/interpolation rows, and a Galerkin
@@ -47,8 +53,22 @@ pub enum RowScaling {
     Diagonal,
 }
 
+/// Restriction operator `R` in `A_c = R A P`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Restriction {
+    /// `R = Pᵀ` (Galerkin).
+    Transpose,
+    /// `R = Tᵀ`, the unsmoothed tentative prolongator transposed.
+    Tentative,
+    /// `R = ((I − ω D⁻¹Aᵀ) T)ᵀ`: the prolongator smoothed with `Aᵀ` (Sala & Tuminaro 2008,
+    /// Petrov–Galerkin SA for non-symmetric systems); equals `Pᵀ` for symmetric `A`.
+    PetrovGalerkin,
+}
+
 /// AMG parameters. Defaults were chosen by measurement on the PPE-like test matrix
-/// (see the crate's benchmark notes).
+/// (`tests/linalg_bench.rs`, numbers in its header): θ = 0.05 gave 5/6/6 BiCGSTAB iterations
+/// at 20k/80k/320k (θ = 0.02: 6/7/9, θ = 0.08: 6/9/19 with `R = Pᵀ`); θ is row-relative
+/// (`|a_ij/a_ii|`), so for a 2-D SPH row of ~20 neighbours 0.05 keeps the 8 nearest.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AmgOptions {
     /// Strength threshold θ in `|a_ij a_ji| ≥ θ² |a_ii a_jj|`.
@@ -65,15 +85,18 @@ pub struct AmgOptions {
     pub post_sweeps: usize,
     /// `true`: smoothed aggregation; `false`: plain (unsmoothed) aggregation, `P = T`.
     pub smooth_prolongator: bool,
-    /// Power iterations for ρ(D⁻¹A).
+    /// Arnoldi steps for the ρ(D⁻¹A) estimate (per level).
     pub power_iterations: usize,
     pub row_scaling: RowScaling,
+    pub restriction: Restriction,
+    /// Smooth P and R with the filtered matrix (strong entries only, weak ones lumped).
+    pub filter_prolongator: bool,
 }
 
 impl Default for AmgOptions {
     fn default() -> Self {
         AmgOptions {
-            theta: 0.08,
+            theta: 0.05,
             max_coarse: 500,
             max_levels: 25,
             max_direct: 2000,
@@ -82,8 +105,10 @@ impl Default for AmgOptions {
             pre_sweeps: 1,
             post_sweeps: 1,
             smooth_prolongator: true,
-            power_iterations: 10,
+            power_iterations: 12,
             row_scaling: RowScaling::Sign,
+            restriction: Restriction::PetrovGalerkin,
+            filter_prolongator: true,
         }
     }
 }
@@ -116,6 +141,8 @@ struct Scratch {
 pub struct AmgInfo {
     pub level_rows: Vec<usize>,
     pub level_nnz: Vec<usize>,
+    /// Estimated ρ(D⁻¹A) per level.
+    pub level_rho: Vec<f64>,
     /// Wall-clock setup time.
     pub setup_seconds: f64,
 }
@@ -208,13 +235,32 @@ impl AmgPreconditioner {
                 let (agg, nagg) = aggregate::aggregate(&s);
                 if nagg > 0 && (nagg as f64) < 0.9 * n as f64 {
                     let t = prolong::tentative(&agg, nagg);
-                    let p = if opts.smooth_prolongator {
-                        prolong::smoothed(&al, &inv_diag, &t, &agg, 4.0 / (3.0 * rho))
+                    let omega = 4.0 / (3.0 * rho);
+                    let inv_df: Vec<f64>;
+                    let (sm_inv, filter) = if opts.filter_prolongator {
+                        inv_df = prolong::filtered_diag(&al, &s)
+                            .iter()
+                            .map(|&v| safe_inv_or_zero(v))
+                            .collect();
+                        (&inv_df, Some(&s))
                     } else {
-                        t
+                        (&inv_diag, None)
                     };
-                    let r = p.transpose();
-                    let ac = r.matmul(&al.matmul(&p)?)?;
+                    let p = if opts.smooth_prolongator {
+                        prolong::smoothed(&al, sm_inv, &t, &agg, omega, filter)
+                    } else {
+                        t.clone()
+                    };
+                    let r = match opts.restriction {
+                        _ if !opts.smooth_prolongator => p.transpose(),
+                        Restriction::Transpose => p.transpose(),
+                        Restriction::Tentative => t.transpose(),
+                        Restriction::PetrovGalerkin => {
+                            prolong::restriction_pg(&al, sm_inv, &agg, nagg, omega, filter)
+                        }
+                    };
+                    let ap = al.matmul(&p)?;
+                    let ac = r.matmul(&ap)?;
                     next = Some((ac, p, r));
                 }
             }
@@ -243,36 +289,26 @@ impl AmgPreconditioner {
             opts.max_direct,
             opts.coarse_sweeps,
         );
-        let scratch = Scratch {
-            scaled_r: vec![0.0; if row_scale.is_some() { a.nrows() } else { 0 }],
-            levels: levels
-                .iter()
-                .map(|l| {
-                    let n = l.a.nrows();
-                    let nc = l.transfer.as_ref().map_or(0, |(p, _)| p.ncols());
-                    LevelScratch {
-                        t: vec![0.0; n],
-                        u: vec![0.0; n],
-                        bc: vec![0.0; nc],
-                        xc: vec![0.0; nc],
-                    }
-                })
-                .collect(),
-            dense: DVector::zeros(0),
-        };
         let info = AmgInfo {
             level_rows: levels.iter().map(|l| l.a.nrows()).collect(),
             level_nnz: levels.iter().map(|l| l.a.nnz()).collect(),
+            level_rho: levels.iter().map(|l| l.rho).collect(),
             setup_seconds: t0.elapsed().as_secs_f64(),
         };
-        Ok(AmgPreconditioner {
+        let mut amg = AmgPreconditioner {
             levels,
             coarse,
             row_scale,
             opts: *opts,
-            scratch: Mutex::new(scratch),
+            scratch: Mutex::new(Scratch {
+                scaled_r: Vec::new(),
+                levels: Vec::new(),
+                dense: DVector::zeros(0),
+            }),
             info,
-        })
+        };
+        amg.scratch = Mutex::new(amg.new_scratch());
+        Ok(amg)
     }
 
     pub fn info(&self) -> &AmgInfo {
