@@ -5,6 +5,7 @@
 //! creates links with those names, and the binary picks the tool from the name it was called by.
 
 pub mod args;
+pub mod compare;
 pub mod demo;
 pub mod dropin;
 pub mod gencase;
@@ -68,6 +69,11 @@ enum Cmd {
         #[arg(allow_hyphen_values = true, trailing_var_arg = true)]
         args: Vec<String>,
     },
+    /// Compare two output folders: front, energies, mass lost, run time, pressure noise
+    Compare {
+        #[arg(allow_hyphen_values = true, trailing_var_arg = true)]
+        args: Vec<String>,
+    },
     /// Print the item tree of any JBinaryData file (.bi4/.ibi4/.obi4)
     Info { file: std::path::PathBuf },
     /// Create links named like the DualSPHysics binaries in DIR (use it as dirbin)
@@ -101,6 +107,7 @@ pub fn main() -> i32 {
         Some(Cmd::Partvtk { args }) => dispatch("partvtk", &args),
         Some(Cmd::Partvtkout { args }) => dispatch("partvtkout", &args),
         Some(Cmd::Measuretool { args }) => dispatch("measuretool", &args),
+        Some(Cmd::Compare { args }) => dispatch("compare", &args),
         Some(Cmd::Info { file }) => match crate::io::info::describe(&file) {
             Ok(s) => {
                 print!("{s}");
@@ -122,6 +129,7 @@ fn dispatch(tool: &str, args: &[String]) -> i32 {
         "partvtk" => partvtk::partvtk_main(args),
         "partvtkout" => partvtk::partvtkout_main(args),
         "measuretool" => measuretool::main(args),
+        "compare" => compare::main(args),
         other => {
             eprintln!("*** Exception: `{other}` is not built yet in this version of isph.");
             1

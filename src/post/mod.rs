@@ -19,6 +19,7 @@
 //!   particles are excluded, messages of errors no fixture shows.
 
 pub mod cfmt;
+pub mod compare;
 pub mod data;
 pub mod derived;
 pub mod error;
