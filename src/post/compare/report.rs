@@ -104,8 +104,18 @@ pub fn write_report(
         b.runtime,
         d(a.runtime, b.runtime),
     );
-    let steps = |r: &RunSummary| r.steps.map(|v| v as f64);
-    row(&mut s, "steps", steps(a), steps(b), d(steps(a), steps(b)));
+    let st = |v: Option<u64>| v.map_or("–".into(), |x| x.to_string());
+    let sd = a
+        .steps
+        .zip(b.steps)
+        .map(|(x, y)| i128::from(y) - i128::from(x));
+    let _ = writeln!(
+        s,
+        "| steps | {} | {} | {} |",
+        st(a.steps),
+        st(b.steps),
+        sd.map_or("–".into(), |x| x.to_string())
+    );
     if let Some(e) = &exp {
         let _ = writeln!(s, "\n## Surge front against the experiment\n");
         let _ = writeln!(s, "| run | max error [m] | RMS error [m] | points |");
@@ -117,7 +127,7 @@ pub fn write_report(
         }
     }
     let _ = writeln!(s, "\n## Plots\n");
-    let plots: [(&str, &str, &str, fn(&RunSummary) -> &Vec<(f64, f64)>); 5] = [
+    let plots: [Plot; 5] = [
         ("front.png", "Surge front", "front x [m]", |r| &r.front),
         (
             "kinetic.png",
@@ -175,6 +185,14 @@ pub fn write_report(
     write_text(&opt.out.join("report.md"), &s)?;
     Ok(s)
 }
+
+/// One plot: file, title, y label and the series it shows.
+type Plot = (
+    &'static str,
+    &'static str,
+    &'static str,
+    fn(&RunSummary) -> &Vec<(f64, f64)>,
+);
 
 fn kind(r: &RunSummary) -> &'static str {
     if r.press_array {
