@@ -10,9 +10,14 @@
 //! Established by the fixtures: Wendland kernel with the Part's `h`, volumes `m/ρ`, Shepard
 //! normalisation above `kclimit` (0.5) else `kcdummy` (0), `press` from a file `Press` array
 //! (else the EOS per particle, then interpolated), CSV layout (CRLF, `%g`), PointsDef/EtaLinesDef
-//! VTK layout, grid points as `begin + k·step`. Guessed: the order of grid points in 3-D grids
-//! (z fastest), the eta crossing rule when several crossings exist, `Mass`/`Vol`/`Kcorr`/user
-//! array names and units, the elevation VTK, messages of errors no fixture shows.
+//! VTK layout, grid points as `begin + k·step`, the eta rule (highest crossing of the kernel
+//! sum Σ W·m/ρ with the threshold, 0.4 by default, linear between the two points around it:
+//! 1.99706 in row 12). Guessed: the order of grid points in 3-D grids (z fastest), `-onlytype`
+//! defaulting to all types, the eta of a line that is all fluid or all empty, that
+//! `-elevation` alone computes no other variable, `Mass`/`Vol`/`Ace`/`Vor`/`Kcorr`/user array
+//! names and units, the elevation VTK, messages of errors no fixture shows. The float bits of
+//! the points VTK can differ from the real tool's in the last place (its float summation
+//! order is not reproduced; we sum in double), while the `%g` CSV values are identical.
 
 pub mod config;
 pub mod interp;
@@ -30,7 +35,7 @@ use super::source::{self, RunHead};
 use super::vtk_legacy::{self, VtkField};
 use crate::cli::args::parse_sign_list;
 use config::{Config, DistInter};
-use interp::{CellGrid, KcRule, Kernel};
+use interp::{CellGrid, Kernel};
 use out::CsvVar;
 use std::io::Write;
 use std::path::Path;
@@ -481,16 +486,8 @@ fn process_part(
     let pts = &cfg.points.points;
     let chans: Vec<Vec<Vec<f64>>> = vars.iter().map(|m| channels(m, part, &sel, &d)).collect();
     let flat: Vec<Vec<f64>> = chans.iter().flatten().cloned().collect();
-    let rule = if cfg.elevation.is_some() {
-        KcRule {
-            limit: f64::INFINITY,
-            use_dummy: false,
-            dummy: 0.0,
-        }
-    } else {
-        cfg.kc
-    };
-    let (kcs, vals) = interp::interpolate(&grid, &kernel, &svol, &flat, pts, rule);
+    // The eta search only uses the kernel sums; other variables keep the kernel-correction rule.
+    let (kcs, vals) = interp::interpolate(&grid, &kernel, &svol, &flat, pts, cfg.kc);
     // Results per variable, as float, point-major with interleaved components.
     let mut results: Vec<Vec<f32>> = Vec::new();
     let mut ch = 0;

@@ -1,9 +1,11 @@
-//! Post-processing compatible with DualSPHysics's PartVTK and PartVTKOut v5.4: same options,
-//! same output bytes, same messages and exit codes (ground truth: fixtures/partvtk).
+//! Post-processing compatible with DualSPHysics's PartVTK, PartVTKOut and MeasureTool v5.4:
+//! same options, same output bytes, same messages and exit codes (ground truth:
+//! fixtures/partvtk), plus [`compare`], which judges two output folders side by side.
 //!
 //! Layers: [`source`] reads Part files (through `io::jbd`) into the [`data`] model; [`vars`],
 //! [`filters`] and [`derived`] decide what is written; [`vtk_legacy`], [`vtp`] and [`text_out`]
-//! encode it; [`partvtk`] and [`partvtkout`] are the tools.
+//! encode it; [`partvtk`], [`partvtkout`] and [`measuretool`] are the tools (MeasureTool's own
+//! established/guessed list is in its module doc; tests/measuretool_fixtures.rs checks it).
 //!
 //! What is established by the real tools' output (tests/partvtk_fixtures.rs checks it byte for
 //! byte) and what is a reasoned guess, so that a maintainer knows which behaviour may change
