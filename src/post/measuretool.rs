@@ -187,28 +187,18 @@ struct EtaLine {
     idx: Vec<usize>,
 }
 
-/// Vertical lines of the grids (one per x,y column with more than one z).
+/// Vertical lines of the grids (one per x,y column).
 fn eta_lines(cfg: &Config) -> Vec<EtaLine> {
     let mut lines = Vec::new();
-    let mut base = cfg.points.points.len() - grid_points(cfg);
-    for gr in &cfg.points.grids {
+    for (gr, &base) in cfg.points.grids.iter().zip(&cfg.points.grid_starts) {
         let nz = gr.count[2];
         for col in 0..gr.count[0] * gr.count[1] {
             lines.push(EtaLine {
                 idx: (0..nz).map(|k| base + col * nz + k).collect(),
             });
         }
-        base += gr.count.iter().product::<usize>();
     }
     lines
-}
-
-fn grid_points(cfg: &Config) -> usize {
-    cfg.points
-        .grids
-        .iter()
-        .map(|g| g.count.iter().product::<usize>())
-        .sum()
 }
 
 /// Per-output accumulated text (one CSV per variable).

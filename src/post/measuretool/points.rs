@@ -42,10 +42,13 @@ pub struct PointSet {
     pub points: Vec<[f64; 3]>,
     /// Grids among the definitions (for the console and the eta lines).
     pub grids: Vec<Grid>,
+    /// Index in `points` of the first point of each grid.
+    pub grid_starts: Vec<usize>,
 }
 
 impl PointSet {
     fn add_grid(&mut self, g: Grid) {
+        self.grid_starts.push(self.points.len());
         self.points.extend(g.points());
         self.grids.push(g);
     }
@@ -106,7 +109,7 @@ fn parse_grid(body: &str, ends: bool, def: &str) -> Result<Grid, String> {
             return Err(bad(def));
         };
     }
-    if g.count.iter().product::<usize>() > 50_000_000 {
+    if g.count.iter().product::<usize>() > 10_000_000 {
         return Err(bad(def));
     }
     Ok(g)
@@ -253,8 +256,9 @@ mod tests {
         assert_eq!(s.grids[0].count, [1, 1, 106]);
         assert_eq!(s.points[105][2], 105.0 * 0.02);
         let mut s = PointSet::default();
-        parse_def("ptls[x=0:0.1:3,z=1:0:1],pt=1:2:3", &mut s).unwrap();
+        parse_def("pt=1:2:3,ptls[x=0:0.1:3,z=1:0:1]", &mut s).unwrap();
         assert_eq!(s.points.len(), 4);
+        assert_eq!(s.grid_starts, vec![1]);
     }
 
     #[test]
