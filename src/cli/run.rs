@@ -154,9 +154,10 @@ pub fn parse(argv: &[String]) -> Result<Parsed, String> {
             }
             "runname" => {}
             "cpu" => {}
-            "gpu" => {
-                eprintln!("*** WARNING: the GPU backend is not built yet; running on the CPU.")
-            }
+            "gpu" => eprintln!(
+                "*** WARNING: the GPU backend lacks the wet-wall indicator and the wall clamp; \
+                 running on the CPU."
+            ),
             "ompthreads" => threads = Some(num(&o, 0)? as usize).filter(|n| *n > 0),
             "tmax" => cfg.tmax = Some(num(&o, 0)?),
             "tout" => cfg.tout = Some(num(&o, 0)?),
