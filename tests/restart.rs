@@ -42,7 +42,10 @@ fn restart_from_a_part_continues_the_run() {
         dir: full.join("data"),
     });
     let b = run(&cfg2).unwrap();
-    assert_eq!(b.last_part, 2, "the restart numbers its PARTs on from the one it started at");
+    assert_eq!(
+        b.last_part, 2,
+        "the restart numbers its PARTs on from the one it started at"
+    );
 
     let (_, pa) = isph::io::read_part(&full.join("data/Part_0002.bi4")).unwrap();
     let (_, pb) = isph::io::read_part(&again.join("data/Part_0002.bi4")).unwrap();

@@ -6,7 +6,8 @@
 pub enum Precond {
     Jacobi,
     Amg,
-    /// Jacobi below [`IsphOptions::amg_threshold`] unknowns, AMG above (spec §7 guidance).
+    /// AMG for 2-D systems of at least [`IsphOptions::amg_threshold`] unknowns, Jacobi
+    /// otherwise (chosen by measurement, docs/decisions.md).
     Auto,
 }
 

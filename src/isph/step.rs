@@ -557,7 +557,9 @@ impl CpuIsph {
         let use_amg = match self.opts.precond {
             Precond::Amg => true,
             Precond::Jacobi => false,
-            Precond::Auto => n >= self.opts.amg_threshold,
+            // Measured (docs/benchmarks.md): AMG halves the step time of 2-D cases but is slower
+            // than Jacobi on the 3-D CaseDambreak (25 vs 45 iterations, 4.7 vs 3.3 s/step).
+            Precond::Auto => n >= self.opts.amg_threshold && self.phys.dim2,
         };
         let run = |x: &mut Vec<f64>, ws: &mut KrylovWorkspace, amg: bool| -> SolveStats {
             if amg {
