@@ -17,12 +17,17 @@ fn def() -> PathBuf {
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("gencase");
     g.sample_size(10).measurement_time(Duration::from_secs(8));
-    for (name, dp) in [("CaseDambreak_dp0.0085", None), ("CaseDambreak_dp0.00425", Some(0.00425))] {
+    for (name, dp) in [
+        ("CaseDambreak_dp0.0085", None),
+        ("CaseDambreak_dp0.00425", Some(0.00425)),
+    ] {
         let opts = gencase_compat::Options {
             dp_override: dp,
             ..Default::default()
         };
-        let np = gencase_compat::generate(&def(), &opts).map(|g| g.np()).unwrap_or(0);
+        let np = gencase_compat::generate(&def(), &opts)
+            .map(|g| g.np())
+            .unwrap_or(0);
         g.bench_function(format!("{name} ({np} particles)"), |b| {
             b.iter(|| black_box(gencase_compat::generate(&def(), &opts).map(|g| g.np())))
         });

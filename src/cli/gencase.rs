@@ -52,6 +52,7 @@ fn run(argv: &[String]) -> Result<Option<String>, String> {
     let mut pos = Vec::new();
     let mut opts = Options::default();
     let mut createdirs = true;
+    let mut previews = Previews::default();
     for t in toks {
         match t {
             Token::Positional(p) => pos.push(p),
@@ -68,9 +69,10 @@ fn run(argv: &[String]) -> Result<Option<String>, String> {
                     opts.dp_override = Some(v);
                 }
                 "createdirs" => createdirs = o.bool_value().map_err(|e| e.message)?,
+                "save" => previews.apply(o.arg(0).unwrap_or(""))?,
                 "crlf" => opts.crlf = true,
                 // Preview output and threading do not change the case.
-                "save" | "threads" | "save3vtk" | "debug" | "clean" | "evars" => {}
+                "threads" | "save3vtk" | "debug" | "clean" | "evars" => {}
                 _ => return Err(format!("Parameter \"{}\" unrecognised or invalid.", o.text)),
             },
         }
@@ -98,6 +100,7 @@ fn run(argv: &[String]) -> Result<Option<String>, String> {
         }
     }
     write_case(&gc, &out).map_err(|e| e.to_string())?;
+    write_previews(&gc, &out, &previews)?;
     let log = gc.log_text();
     io::write_atomic(&with_ext(&out, "out"), log.as_bytes()).map_err(|e| e.to_string())?;
     Ok(Some(format!("{log}\nFinished execution (code=0).\n")))
@@ -134,4 +137,91 @@ pub fn write_case(gc: &GeneratedCase, out: &Path) -> io::Result<()> {
     };
     io::write_atomic(&with_ext(out, "xml"), gc.case_xml.as_bytes())?;
     bi4.write(&with_ext(out, "bi4"))
+}
+
+/// The preview VTK files of `-save:` (GenCase's `_All`, `_Bound`, `_Fluid`; its `_MkCells` and
+/// `_FreePt` are not written). Layout: the legacy VTK GenCase writes, with Idp, Type and Mk
+/// (byte-identical with the real `_Bound.vtk` fixtures; tested in tests/gencase_cli.rs).
+#[derive(Default)]
+struct Previews {
+    all: bool,
+    bound: bool,
+    fluid: bool,
+}
+
+impl Previews {
+    fn apply(&mut self, list: &str) -> Result<(), String> {
+        for item in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            let (on, name) = match item.as_bytes()[0] {
+                b'-' => (false, &item[1..]),
+                b'+' => (true, &item[1..]),
+                _ => (true, item),
+            };
+            match name.to_ascii_lowercase().as_str() {
+                "all" => (self.all, self.bound, self.fluid) = (on, on, on),
+                "vtkall" => self.all = on,
+                "vtkbound" => self.bound = on,
+                "vtkfluid" => self.fluid = on,
+                "bi" | "vtkcells" | "vtkfreept" => {}
+                other => return Err(format!("Option -save: unknown item '{other}'.")),
+            }
+        }
+        Ok(())
+    }
+}
+
+fn write_previews(gc: &GeneratedCase, out: &Path, pv: &Previews) -> Result<(), String> {
+    use crate::post::data::ArrayData;
+    use crate::post::vtk_legacy::{encode, VtkField};
+    let mut mk = vec![0u16; gc.np()];
+    let mut ty = vec![0u8; gc.np()];
+    for b in &gc.blocks {
+        for i in b.begin..b.begin + b.count {
+            mk[i] = b.mk as u16;
+            ty[i] = b.kind as u8;
+        }
+    }
+    let groups: [(bool, &str, fn(u8) -> bool); 3] = [
+        (pv.all, "All", |_| true),
+        (pv.bound, "Bound", |t| t != BlockKind::Fluid as u8),
+        (pv.fluid, "Fluid", |t| t == BlockKind::Fluid as u8),
+    ];
+    for (on, suffix, keep) in groups {
+        if !on {
+            continue;
+        }
+        let sel: Vec<usize> = (0..gc.np()).filter(|&i| keep(ty[i])).collect();
+        let pts: Vec<[f32; 3]> = sel.iter().map(|&i| gc.pos[i].map(|v| v as f32)).collect();
+        let idp = ArrayData::U32(sel.iter().map(|&i| i as u32).collect());
+        // GenCase writes Mk as unsigned_char (as its real _Bound.vtk shows); wider mk values
+        // need unsigned_short.
+        let mkd = if mk.iter().all(|&m| m <= 255) {
+            ArrayData::U8(sel.iter().map(|&i| mk[i] as u8).collect())
+        } else {
+            ArrayData::U16(sel.iter().map(|&i| mk[i]).collect())
+        };
+        let tyd = ArrayData::U8(sel.iter().map(|&i| ty[i]).collect());
+        let bytes = encode(
+            &pts,
+            &[
+                VtkField {
+                    name: "Idp",
+                    data: &idp,
+                },
+                VtkField {
+                    name: "Type",
+                    data: &tyd,
+                },
+                VtkField {
+                    name: "Mk",
+                    data: &mkd,
+                },
+            ],
+        )
+        .map_err(|e| e.to_string())?;
+        let mut name = out.as_os_str().to_owned();
+        name.push(format!("_{suffix}.vtk"));
+        io::write_atomic(Path::new(&name), &bytes).map_err(|e| e.to_string())?;
+    }
+    Ok(())
 }
