@@ -181,7 +181,8 @@ fn write_previews(gc: &GeneratedCase, out: &Path, pv: &Previews) -> Result<(), S
             ty[i] = b.kind as u8;
         }
     }
-    let groups: [(bool, &str, fn(u8) -> bool); 3] = [
+    type Keep = fn(u8) -> bool;
+    let groups: [(bool, &str, Keep); 3] = [
         (pv.all, "All", |_| true),
         (pv.bound, "Bound", |t| t != BlockKind::Fluid as u8),
         (pv.fluid, "Fluid", |t| t == BlockKind::Fluid as u8),
