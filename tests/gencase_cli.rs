@@ -1,4 +1,5 @@
-//! `isph gencase` on every real GenCase fixture folder: the command succeeds and, where the
+//! `isph gencase` on every real GenCase fixture folder: the command succeeds, its Case.bi4 is read
+//! by `isph partvtk -filedata`, and, where the
 //! fixture keeps GenCase's preview `<case>_Bound.vtk`, ours is byte-identical.
 
 use std::path::PathBuf;
@@ -33,6 +34,18 @@ fn gencase_cli_on_fixtures_writes_case_files_and_gencase_previews() {
         for ext in ["xml", "bi4", "out"] {
             assert!(out.with_extension(ext).exists(), "{case}.{ext}");
         }
+        // Our Case.bi4 is a valid PART for PartVTK's -filedata.
+        let pv: Vec<String> = vec![
+            "-filedata".into(),
+            out.with_extension("bi4").display().to_string(),
+            "-savevtk".into(),
+            tmp.join(&case).join("check").display().to_string(),
+        ];
+        assert_eq!(
+            isph::cli::partvtk::partvtk_main(&pv),
+            0,
+            "{case}: partvtk -filedata"
+        );
         let real = dir.join(format!("{case}_Bound.vtk"));
         if real.exists() {
             let ours = std::fs::read(tmp.join(&case).join(format!("{case}_Bound.vtk"))).unwrap();
