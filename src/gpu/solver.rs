@@ -258,17 +258,10 @@ impl GpuIsph {
         }
         let st = Stages::new(&dev);
         let nb = p.n_bound;
-        let dot = |a: &[f64; 3]| a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
-        let (mut zmin, mut zmax, mut umax) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
-        for i in nb..p.len() {
-            zmin = zmin.min(p.pos[i][2]);
-            zmax = zmax.max(p.pos[i][2]);
-            umax = umax.max(dot(&p.vel[i]).sqrt());
-        }
-        let g = dot(&phys.gravity).sqrt();
-        let depth = if zmax > zmin { zmax - zmin } else { phys.dp };
-        let wave_speed = (g * depth).sqrt();
-        let ref_speed = wave_speed.max(umax).max(1e-3);
+        let (wave_speed, ref_speed) = crate::isph::step::reference_speeds(p, &phys);
+        let norm = |a: &[f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        let umax = (nb..p.len()).map(|i| norm(&p.vel[i])).fold(0.0, f64::max);
+        let g = norm(&phys.gravity);
         let cell = kernel.support + 0.1 * phys.dp;
         let origin = phys.domain_min;
         let residual_mode = if dev.shader_f64 {
@@ -422,19 +415,14 @@ impl GpuIsph {
         if self.opts.dt_fixed > 0.0 {
             return self.opts.dt_fixed;
         }
-        let h = self.kernel.h;
-        let mut dt = self.opts.dt_max;
-        let speed = self.umax.max(self.wave_speed);
-        if speed > 0.0 {
-            dt = dt.min(self.opts.cfl * h / speed);
-        }
-        if self.phys.nu > 0.0 {
-            dt = dt.min(0.125 * h * h / self.phys.nu);
-        }
-        if self.last_accel > 0.0 {
-            dt = dt.min(0.25 * (h / self.last_accel).sqrt());
-        }
-        dt
+        crate::isph::step::dt_rule(
+            &self.opts,
+            &self.phys,
+            self.kernel.h,
+            self.umax,
+            self.wave_speed,
+            self.last_accel,
+        )
     }
 
     /// One projection step, the stages in CpuIsph::step's order. The stage times of the

@@ -134,15 +134,8 @@ pub struct CpuIsph {
 impl CpuIsph {
     pub fn new(kernel: Kernel, opts: IsphOptions, phys: Physics, p: Particles) -> Self {
         let nb = p.n_bound;
-        let (mut zmin, mut zmax, mut umax) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
-        for i in nb..p.len() {
-            zmin = zmin.min(p.pos[i][2]);
-            zmax = zmax.max(p.pos[i][2]);
-            umax = umax.max(dot(&p.vel[i], &p.vel[i]).sqrt());
-        }
+        let (wave_speed, ref_speed) = reference_speeds(&p, &phys);
         let g = dot(&phys.gravity, &phys.gravity).sqrt();
-        let depth = if zmax > zmin { zmax - zmin } else { phys.dp };
-        let wave_speed = (g * depth).sqrt();
         let up = if g > 0.0 {
             [
                 -phys.gravity[0] / g,
@@ -152,7 +145,6 @@ impl CpuIsph {
         } else {
             [0.0; 3]
         };
-        let ref_speed = wave_speed.max(umax).max(1e-3);
         CpuIsph {
             wall_vel: p.vel[..nb].to_vec(),
             wall_acc: vec![[0.0; 3]; nb],
@@ -193,19 +185,14 @@ impl CpuIsph {
             .map(|i| dot(&self.p.vel[i], &self.p.vel[i]))
             .reduce(|| 0.0, f64::max)
             .sqrt();
-        let mut dt = self.opts.dt_max;
-        // Free surfaces carry gravity waves of speed √(g·H) even when the fluid is at rest.
-        let speed = umax.max(self.wave_speed);
-        if speed > 0.0 {
-            dt = dt.min(self.opts.cfl * h / speed);
-        }
-        if self.phys.nu > 0.0 {
-            dt = dt.min(0.125 * h * h / self.phys.nu);
-        }
-        if self.last_accel > 0.0 {
-            dt = dt.min(0.25 * (h / self.last_accel).sqrt());
-        }
-        dt
+        dt_rule(
+            &self.opts,
+            &self.phys,
+            h,
+            umax,
+            self.wave_speed,
+            self.last_accel,
+        )
     }
 
     /// Advances the state by one projection step of length `dt`.
@@ -764,6 +751,46 @@ impl CpuIsph {
 /// then falls back to Jacobi).
 fn build_amg(a: &CsrMatrix) -> Option<AmgPreconditioner> {
     AmgPreconditioner::new(a, &AmgOptions::default()).ok()
+}
+
+/// Gravity-wave speed √(|g| H0) of the initial fluid column and the reference speed of the
+/// explosion guard; shared by the CPU and GPU backends.
+pub fn reference_speeds(p: &Particles, phys: &Physics) -> (f64, f64) {
+    let (mut zmin, mut zmax, mut umax) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
+    for i in p.n_bound..p.len() {
+        zmin = zmin.min(p.pos[i][2]);
+        zmax = zmax.max(p.pos[i][2]);
+        umax = umax.max(dot(&p.vel[i], &p.vel[i]).sqrt());
+    }
+    let g = dot(&phys.gravity, &phys.gravity).sqrt();
+    let depth = if zmax > zmin { zmax - zmin } else { phys.dp };
+    let wave_speed = (g * depth).sqrt();
+    (wave_speed, wave_speed.max(umax).max(1e-3))
+}
+
+/// The time-step rule (spec §8, project rule; docs/decisions.md), shared by both backends:
+/// CFL on max(|u|max, √(g H0)) — free surfaces carry gravity waves even at rest —, the viscous
+/// limit, the acceleration limit and Δt_max.
+pub fn dt_rule(
+    opts: &IsphOptions,
+    phys: &Physics,
+    h: f64,
+    umax: f64,
+    wave_speed: f64,
+    accel: f64,
+) -> f64 {
+    let mut dt = opts.dt_max;
+    let speed = umax.max(wave_speed);
+    if speed > 0.0 {
+        dt = dt.min(opts.cfl * h / speed);
+    }
+    if phys.nu > 0.0 {
+        dt = dt.min(0.125 * h * h / phys.nu);
+    }
+    if accel > 0.0 {
+        dt = dt.min(0.25 * (h / accel).sqrt());
+    }
+    dt
 }
 
 /// Removes the part of `u` that moves towards a wall of normal `n` (moving at `vw`).

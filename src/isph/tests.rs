@@ -227,47 +227,6 @@ fn debug_first_steps() {
 
 #[test]
 #[ignore]
-fn debug_corner_particle() {
-    let (w, depth, dp) = (0.5, 0.25, 0.0125);
-    let case = tank_2d(w, depth, 0.35, dp);
-    let mut s = solver_for(&case);
-    let dt = s.next_dt();
-    s.step(dt).unwrap();
-    let nb = s.p.n_bound;
-    let i = (nb..s.p.len())
-        .find(|&i| (s.p.pos[i][0] - 0.4875).abs() < 1e-3 && (s.p.pos[i][2] - 0.25).abs() < 1e-3)
-        .unwrap();
-    eprintln!(
-        "particle {i} pos {:?} vel {:?} p {} D {}",
-        s.p.pos[i],
-        s.p.vel[i],
-        s.p.press[i],
-        s.div_pos()[i]
-    );
-    for j in 0..s.p.len() {
-        let d = crate::sph::grid::sub(&s.p.pos[j], &s.p.pos[i]);
-        let r = (d[0] * d[0] + d[2] * d[2]).sqrt();
-        if r < s.kernel.support && j != i {
-            eprintln!(
-                "  j {j:4} {} dx {:+.4} dz {:+.4} p {:9.2} hydro {:9.2}",
-                if j < s.p.n_case_bound {
-                    "wall "
-                } else if j < nb {
-                    "dummy"
-                } else {
-                    "fluid"
-                },
-                d[0],
-                d[2],
-                s.p.press[j],
-                -9810.0 * d[2]
-            );
-        }
-    }
-}
-
-#[test]
-#[ignore]
 fn debug_dambreak() {
     let dp: f64 = std::env::var("DP")
         .ok()
@@ -345,58 +304,6 @@ fn debug_dambreak() {
         t0.elapsed().as_secs_f64(),
         (se / next.max(1) as f64).sqrt(),
         maxe
-    );
-}
-
-#[test]
-#[ignore]
-fn debug_spmv_speed() {
-    let case = dambreak_2d(
-        4.0,
-        1.0,
-        2.0,
-        3.0,
-        0.02,
-        std::f64::consts::SQRT_2,
-        Viscosity::Artificial { alpha: 0.02 },
-    );
-    let mut s = solver_for(&case);
-    let dt = s.next_dt();
-    s.advect(dt);
-    s.build_neighbours();
-    s.boundary_sweep();
-    s.fluid_sweep();
-    s.predict(dt);
-    let t = std::time::Instant::now();
-    let (a, b) = s.assemble_ppe(dt).unwrap();
-    eprintln!(
-        "assemble {:.3} ms, n {} nnz {}",
-        t.elapsed().as_secs_f64() * 1e3,
-        a.nrows(),
-        a.nnz()
-    );
-    let mut y = vec![0.0; a.nrows()];
-    let t = std::time::Instant::now();
-    for _ in 0..100 {
-        a.spmv(&b, &mut y);
-    }
-    eprintln!("spmv {:.3} ms", t.elapsed().as_secs_f64() * 10.0);
-    let t = std::time::Instant::now();
-    let press0 = s.p.press.clone();
-    let st = s.solve_ppe(&a, &b).unwrap();
-    eprintln!(
-        "solve jacobi {:.3} ms {:?}",
-        t.elapsed().as_secs_f64() * 1e3,
-        st
-    );
-    s.p.press = press0;
-    s.opts.precond = super::options::Precond::Amg;
-    let t = std::time::Instant::now();
-    let st = s.solve_ppe(&a, &b).unwrap();
-    eprintln!(
-        "solve amg {:.3} ms {:?}",
-        t.elapsed().as_secs_f64() * 1e3,
-        st
     );
 }
 
