@@ -91,7 +91,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     var b = -0.5 * P.rho0 * P.dp2 * div / P.dt;
     // Density invariance on full supports only (not in the band under a free surface).
     if (P.dens_alpha > 0.0 && (P.enclosed != 0u || fi.l1.z >= P.band)) {
-        b -= 0.5 * P.rho0 * P.dp2 * P.dens_alpha * (1.0 - sigma / P.sigma0) / (P.dt * P.dt);
+        b -= 0.5 * P.rho0 * P.dp2 * P.dens_alpha * (1.0 - sigma / P.sigma0) / P.dens_dt2;
     }
     rhs[i] = b;
 }

@@ -21,7 +21,7 @@ struct Params {
     // A periodic length as whole cells plus the rest in [0, cell): nl·cell + rl (spec §4.6).
     // sigma0: the density-invariance source's reference kernel sum (0 when α = 0).
     nlx: i32, nly: i32, nlz: i32, sigma0: f32,
-    rlx: f32, rly: f32, rlz: f32, _p4: u32,
+    rlx: f32, rly: f32, rlz: f32, dens_dt2: f32, // the density source's Δt·max(Δt, Δt_allowed)
 };
 
 struct Pos { o: vec3<f32>, _p: f32, c: vec3<i32>, _q: i32 };

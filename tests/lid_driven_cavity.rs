@@ -225,6 +225,7 @@ fn run(def: &Path, dp: f64, re_num: u32, tmax: f64, every: f64) -> Outcome {
     let mut last: Option<(Vec<f64>, Vec<f64>)> = None;
     let mut last_seen: Vec<[f64; 3]>;
     let mut t_next = every.min(tmax);
+    let trace = std::env::var("ISPH_CAVITY_TRACE").as_deref() == Ok("1");
     loop {
         while s.time < t_next - 1e-12 {
             let rep = match gpu.as_mut() {
@@ -240,6 +241,19 @@ fn run(def: &Path, dp: f64, re_num: u32, tmax: f64, every: f64) -> Outcome {
                     s.step(dt).expect("step")
                 }
             };
+            if trace {
+                let ppe = rep.ppe.as_ref();
+                let (it, res, ok) = ppe.map_or((0, 0.0, true), |p| {
+                    (p.iterations, p.rel_residual, p.converged)
+                });
+                if rep.max_speed > 1.02 * U_LID || !ok || it > 60 {
+                    eprintln!(
+                        "    step {} t = {:.4}: dt {:.2e}, fastest {:.3} U, max accel {:.3e}, PPE {it} it, res {res:.1e}{}",
+                        s.nstep, s.time, rep.dt, rep.max_speed / U_LID, rep.max_accel,
+                        if ok { "" } else { " NOT CONVERGED" }
+                    );
+                }
+            }
             assert_eq!(rep.n_free_surface, 0, "t = {}: enclosed flow", s.time);
             assert!(
                 rep.excluded.is_empty(),
@@ -275,16 +289,25 @@ fn run(def: &Path, dp: f64, re_num: u32, tmax: f64, every: f64) -> Outcome {
                 .fold(0.0f64, |m, (a, b)| m.max((a - b).abs() / U_LID))
         });
         let e = errors(&re, &u, &v);
+        // The fastest fluid particle and where it is: a burst of noise shows here first.
+        let (vmax, at) = s.p.vel[s.p.n_bound..]
+            .iter()
+            .zip(&s.p.pos[s.p.n_bound..])
+            .map(|(v, p)| ((v[0] * v[0] + v[2] * v[2]).sqrt(), [p[0], p[2]]))
+            .fold((0.0f64, [0.0; 2]), |m, x| if x.0 > m.0 { x } else { m });
         eprintln!(
             "  t = {:5.1} s: change since last {:.4} U; Linf {:.4} (u {:.4}, v {:.4}), RMS {:.4} U; \
-             fluid centroid {:+.2} dp",
+             fluid centroid {:+.2} dp; fastest {:.2} U at ({:.3}, {:.3})",
             s.time,
             change,
             e.linf,
             e.linf_u,
             e.linf_v,
             e.rms,
-            (centroid_z(&s) - z0) / case.dp
+            (centroid_z(&s) - z0) / case.dp,
+            vmax / U_LID,
+            at[0],
+            at[1]
         );
         history.push((s.time, change, e));
         last = Some((u, v));

@@ -19,5 +19,5 @@ echo "machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'), load $(c
 ISPH_CAVITY_RE="$RE" ISPH_CAVITY_DP="$DP" ISPH_CAVITY_TMAX="$TMAX" ISPH_CAVITY_EVERY="$EVERY" \
   ISPH_CAVITY_PNG="$PNG" \
   cargo test --release --test lid_driven_cavity cavity_validate -- --include-ignored --nocapture 2>&1 \
-  | grep --line-buffered -E "^on the GPU|^Re |t = |^errors|plot:|test result|panicked|^step"
+  | grep --line-buffered -E "^on the GPU|^Re |t = |^errors|^    step|plot:|test result|panicked|^step"
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"

@@ -958,8 +958,18 @@ fn gpu_stage_parity_density_source() {
     eprintln!("{name}: the source is up to {share:.3} of max|b|");
     // Measured 0.106 (max|b| is a wall row's hydrostatic term): 1e4 × the RHS bound of `check`.
     assert!(share > 0.01, "the source does not show in the RHS: {share}");
-    let mut gpu = GpuIsph::new(dev, cpu.kernel, cpu.opts.clone(), cpu.phys.clone(), &cpu.p)
-        .expect("GPU solver");
+    // Built from the unsqueezed tank, as the CPU solver was: the wave speed of the time-step
+    // rule (and so the source's Δt², `step::density_source_dt2`) comes from the particles a
+    // solver starts with.
+    let unsqueezed = CpuIsph::from_case(&case, cpu.opts.clone()).0;
+    let mut gpu = GpuIsph::new(
+        dev,
+        cpu.kernel,
+        cpu.opts.clone(),
+        cpu.phys.clone(),
+        &unsqueezed.p,
+    )
+    .expect("GPU solver");
     for k in 0..6 {
         let dt = cpu.next_dt();
         if k == 0 || k == 5 {

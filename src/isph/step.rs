@@ -574,6 +574,11 @@ impl CpuIsph {
         let pf = &self.pair_fp;
         let schwaiger = self.opts.laplacian == Laplacian::Schwaiger;
         let dens_alpha = self.opts.density_source;
+        let dens_dt2 = if dens_alpha > 0.0 {
+            density_source_dt2(dt, self.next_dt())
+        } else {
+            dt * dt
+        };
         let dens_band = self.opts.fs_threshold + self.opts.shift_band;
         let hint = nl.of(0).len().max(64) * 2;
         // Each row's closure writes its own b_i exactly once (f64 bits in an atomic: safe
@@ -651,12 +656,12 @@ impl CpuIsph {
             }
             // −(ρ0 dp²/2)·(∇·u*)/Δt with the corrected divergence.
             let mut rhs = -0.5 * rho0 * dp2 * div / dt;
-            // Density invariance: −(ρ0 dp²/2)·α(1 − σ_i/σ0)/Δt². Only on full supports: a
+            // Density invariance: −(ρ0 dp²/2)·α(1 − σ_i/σ0)/(Δt Δt_a). Only on full supports: a
             // truncated one (the band under a free surface) reads as a deficit that is no
             // volume error and would suck the surface in.
             if dens_alpha > 0.0 && (self.enclosed || self.fsweep.div_pos[i] >= dens_band) {
                 let sigma = kernel_sum(k, pos, i, nl, nb, vb, vf, &per);
-                rhs -= 0.5 * rho0 * dp2 * dens_alpha * (1.0 - sigma / self.sigma0) / (dt * dt);
+                rhs -= 0.5 * rho0 * dp2 * dens_alpha * (1.0 - sigma / self.sigma0) / dens_dt2;
             }
             b_bits[i].store(rhs.to_bits(), Relaxed);
             if self.pinned == Some(i) {
@@ -1166,6 +1171,19 @@ fn kernel_sum(
 /// Kernel sum of a full support on the square (cubic) lattice of spacing `dp`, the arrangement
 /// GenCase fills: the rest state the density-invariance source restores, whatever the
 /// kernel's discrete normalisation error (1 % in 2-D at h = 1.3 dp).
+/// The `Δt²` of the density-invariance source α(1 − σ_i/σ0)/Δt², as `Δt · max(Δt, Δt_a)` with
+/// `Δt_a` the step the stability rules allow ([`CpuIsph::next_dt`]).
+///
+/// The source asks one step to remove the fraction α of the volume error, which takes a
+/// velocity of α(1 − σ/σ0)·dp/Δt. A step cut short to land on an output or check time (Δt
+/// 40× below Δt_a in the Re = 1000 cavity at 100 across) then gets that velocity ×40, a 1.2 U
+/// burst through the whole cavity that the profiles sampled right after it showed as an L∞
+/// error of 0.5–2.6 U (docs/decisions.md). With `Δt · Δt_a` the volume error relaxes at the
+/// same rate per unit time whatever the step length, and at Δt = Δt_a nothing changes.
+pub fn density_source_dt2(dt: f64, dt_allowed: f64) -> f64 {
+    dt * dt.max(dt_allowed)
+}
+
 pub fn lattice_kernel_sum(k: &Kernel, dp: f64, vol: f64, dim2: bool) -> f64 {
     let m = (k.support / dp).ceil() as i64 + 1;
     let ys = if dim2 { 0..=0 } else { -m..=m };

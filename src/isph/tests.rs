@@ -370,3 +370,35 @@ fn density_source_restores_a_squeezed_column() {
     assert!(back(h_off) < 0.25, "without the source: {}", back(h_off));
     assert!(back(h_on) > 0.5, "with the source: {}", back(h_on));
 }
+
+/// A step cut short (to land on an output time) must not turn the density source into a
+/// burst: the source's Δt² is Δt·max(Δt, Δt_allowed) (`step::density_source_dt2`), so the
+/// velocity it induces is that of a full step. With Δt² it was ×40 for a step 40× short, and
+/// in the Re = 1000 cavity such steps threw the whole flow off by up to 2.6 U at each check.
+/// Bound: the speed after the short step stays within 2× of the full step's (the source is
+/// the only driver of this still, squeezed column; gravity adds g·Δt ≈ 0.01 m/s at most).
+#[test]
+fn density_source_is_no_burst_in_a_short_step() {
+    let (w, depth, dp) = (0.3, 0.15, 0.0125);
+    let case = tank_2d(w, depth, 0.3, dp);
+    let first_step_speed = |shorten: f64| {
+        let mut o = IsphOptions::defaults(2);
+        o.density_source = 0.05;
+        let mut s = CpuIsph::from_case(&case, o).0;
+        let nb = s.p.n_bound;
+        let floor = s.p.pos[nb..]
+            .iter()
+            .map(|r| r[2])
+            .fold(f64::INFINITY, f64::min)
+            - 0.5 * dp;
+        for r in &mut s.p.pos[nb..] {
+            r[2] = floor + (r[2] - floor) * 0.97;
+        }
+        let dt = s.next_dt() / shorten;
+        s.step(dt).expect("step").max_speed
+    };
+    let (full, short) = (first_step_speed(1.0), first_step_speed(40.0));
+    eprintln!("first-step speed: full step {full:.4} m/s, step 40x short {short:.4} m/s");
+    assert!(full > 0.0);
+    assert!(short < 2.0 * full, "short step {short} against full {full}");
+}

@@ -70,7 +70,8 @@ pub(super) struct Params {
     pub(super) nl: [i32; 3],
     pub(super) sigma0: f32,
     pub(super) rl: [f32; 3],
-    pub(super) _p4: u32,
+    /// The source's Δt² ([`crate::isph::step::density_source_dt2`]), set with each assembly.
+    pub(super) dens_dt2: f32,
 }
 
 /// `struct Pos` of the shaders: f32 offset in the cell, integer cell.
@@ -272,7 +273,7 @@ pub(super) fn make_params(
         nl,
         sigma0: crate::isph::step::lattice_kernel_sum(k, ph.dp, ph.vol_fluid, ph.dim2) as f32,
         rl,
-        _p4: 0,
+        dens_dt2: 0.0,
     }
 }
 

@@ -317,6 +317,12 @@ impl GpuIsph {
     /// Replaces the device state by `p` (same particle roles; e.g. a restart, or a resync
     /// with the CPU solver).
     pub fn upload(&mut self, p: &Particles) -> Result<(), GpuError> {
+        // The time-step rule (and the density source's Δt², `next_dt`) must see these
+        // velocities, not the last corrector's.
+        let norm = |a: &[f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        self.umax = (p.n_bound..p.len())
+            .map(|i| norm(&p.vel[i]))
+            .fold(0.0, f64::max);
         self.host = p.clone();
         self.host_dirty = false;
         self.host_current = true;

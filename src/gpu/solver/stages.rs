@@ -348,6 +348,7 @@ impl GpuIsph {
 
     /// Stage 2: PPE matrix and right-hand side.
     pub fn assemble_ppe(&mut self, dt: f64) {
+        self.prm.dens_dt2 = crate::isph::step::density_source_dt2(dt, self.next_dt()) as f32;
         self.set_dt(dt);
         let b = &self.b;
         let mut enc = self.encoder();
