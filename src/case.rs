@@ -80,6 +80,10 @@ pub struct RunParameters {
     /// `IsphShiftCs`: Δt-independent shifting D = C_s h² instead of Lind's A h |u| Δt, which
     /// vanishes at stagnation points (the saddles of a Taylor–Green vortex).
     pub isph_shift_cs: Option<f64>,
+    /// `IsphDensitySource`: relaxation α of the density-invariance source (`-isph_densrc`,
+    /// between 0 and 1), for a case whose volume drift the projection alone lets grow (the
+    /// closed Re = 1000 cavity; docs/decisions.md). The command-line option wins.
+    pub isph_density_source: Option<f64>,
     /// `<execution><motion>` of a case with moving blocks (read with the parameters because it
     /// belongs to `<execution>` too; `None` when nothing moves).
     pub motion: Option<crate::motion::Motion>,
@@ -128,6 +132,7 @@ impl Default for RunParameters {
             periodic: PeriodicKeys::default(),
             isph_free_surface: None,
             isph_shift_cs: None,
+            isph_density_source: None,
             motion: None,
         }
     }
@@ -588,6 +593,22 @@ impl RunParameters {
                 .param("IsphShiftCs")
                 .map(|_| num("IsphShiftCs", 0.0))
                 .transpose()?,
+            isph_density_source: match xml.param("IsphDensitySource") {
+                None => None,
+                Some(_) => {
+                    let a = num("IsphDensitySource", 0.0)?;
+                    if !(0.0..=1.0).contains(&a) {
+                        return Err(invalid(
+                            file,
+                            format!(
+                                "parameter IsphDensitySource: expected a relaxation between 0 \
+                                 and 1, found {a}"
+                            ),
+                        ));
+                    }
+                    Some(a)
+                }
+            },
             motion: motion_of(xml, file)?,
         })
     }
@@ -836,6 +857,36 @@ mod tests {
         assert!(domain_limit("default+0.5", 1.0, 2.0, false).is_err());
         assert!(domain_limit("0.5", 1.0, 2.0, true).is_err());
         assert!(domain_limit("abc", 1.0, 2.0, true).is_err());
+    }
+
+    /// `IsphDensitySource` sets the source's α through the case file; a value outside [0, 1]
+    /// is refused naming the file and the key, as the command line refuses `-isph_densrc`.
+    #[test]
+    fn isph_density_source_key_is_read_and_checked() {
+        let base = fixture("fixtures/gencase/CaseDambreakVal2D/CaseDambreakVal2D");
+        let (xml_path, bi4_path) = (with_ext(&base, "xml"), with_ext(&base, "bi4"));
+        let bi4 = CaseBi4::read(&bi4_path).unwrap();
+        let with = |value: &str| {
+            let mut xml = CaseXml::read(&xml_path).unwrap();
+            xml.parameters.push(crate::io::Parameter {
+                key: "IsphDensitySource".into(),
+                value: value.into(),
+                active: true,
+            });
+            Case::from_files(&xml, &bi4, &xml_path, &bi4_path)
+        };
+        let c = with("0.05").unwrap();
+        assert_eq!(c.params.isph_density_source, Some(0.05));
+        assert_eq!(crate::isph::setup::options_for(&c).density_source, 0.05);
+        for bad in ["1.5", "-0.1", "x"] {
+            let e = with(bad).err().expect("refused").to_string();
+            assert!(
+                e.contains("IsphDensitySource") && e.contains("CaseDambreakVal2D.xml"),
+                "{bad}: {e}"
+            );
+        }
+        let plain = Case::load(&base).unwrap();
+        assert_eq!(plain.params.isph_density_source, None);
     }
 
     /// Periodicity keys: presence enables the axis and the value is the cross offset; the

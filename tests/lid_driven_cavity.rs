@@ -12,7 +12,8 @@
 //! biased towards the interior. The errors are taken over Ghia's interior points (the wall
 //! rows are the boundary conditions, not results), relative to U.
 //!
-//! The CI test runs Re = 100 at 40 particles across to t = 10 s; `tools/validate_cavity.sh
+//! The CI tests run Re = 100 at 40 particles across to t = 10 s and Re = 1000 at the same
+//! spacing to t = 40 s; `tools/validate_cavity.sh
 //! [Re] [dp] [tmax]` runs the ignored `cavity_validate` with those settings, prints the
 //! convergence to steady state and the errors, and plots the profiles (docs/validation.md);
 //! with `ISPH_CAVITY_GPU=1` it steps the GPU solver instead (`isph run -gpu`'s, lavapipe
@@ -189,7 +190,7 @@ fn run(def: &Path, dp: f64, re_num: u32, tmax: f64, every: f64) -> Outcome {
     let case = load(def, dp, re_num as f64);
     setup::check_supported(&case).expect("supported");
     let mut opts = setup::options_for(&case);
-    // `ISPH_CAVITY_DENSRC`: the density-invariance source (`-isph_densrc`), for experiments.
+    // `ISPH_CAVITY_DENSRC` overrides the case's `IsphDensitySource` (as `-isph_densrc` would).
     if let Ok(a) = std::env::var("ISPH_CAVITY_DENSRC") {
         opts.density_source = a.parse().expect("ISPH_CAVITY_DENSRC: a number");
     }
@@ -368,17 +369,18 @@ fn report(dp: f64, re: u32, o: &Outcome) {
     );
 }
 
-/// Re = 100 at 40 particles across to t = 10 s (about 20 s in release on two loaded cores).
-/// Measured (docs/validation.md): Linf 0.050 U, RMS 0.030 U, the profiles changing by 0.008 U
-/// over the last 2 s; the error falls at about first order with resolution (30 across 0.059 U
-/// at t = 10 s, 100 across 0.021 U at t = 20 s).
-/// Bounds: Linf < 0.07 U, RMS < 0.04 U — a third above the measurement, since the sampled
-/// profiles carry about 0.01 U of particle noise between checks — which the wall velocity
-/// without the no-slip mirror fails (`SlipMode=1`: Linf 0.082 U, the flow under the lid too
-/// slow), and a still or free-slip lid by far (no drive: the profiles stay near 0). Steady:
-/// less than 0.02 U change over the last 2 s. No fluid particle may come closer than 0.3 dp
-/// to a wall row (measured 0.57 dp): the clamp and the shifting need the normals of the lid
-/// particles that slide in over the cavity, which were dry at the start.
+/// Re = 100 at 40 particles across to t = 10 s (about 15 s in release on two cores).
+/// Measured (docs/validation.md, with the case's `IsphDensitySource` = 0.05): Linf 0.015 U,
+/// RMS 0.0065 U, the profiles changing by 0.010 U over the last 2 s; 30 across 0.023 U and 100
+/// across 0.01 U at t = 20 s.
+/// Bounds: Linf < 0.03 U, RMS < 0.015 U — twice the measurement, since the sampled profiles
+/// carry about 0.01 U of particle noise between checks. Without the density source the case
+/// fails them (Linf 0.050, RMS 0.030 U: the volume drift), and so does the wall velocity
+/// without the no-slip mirror (`SlipMode=1`: Linf 0.082 U, the flow under the lid too slow);
+/// a still or free-slip lid by far (no drive: the profiles stay near 0). Steady: less than
+/// 0.02 U change over the last 2 s. No fluid particle may come closer than 0.3 dp to a wall
+/// row (measured 0.62 dp): the clamp and the shifting need the normals of the lid particles
+/// that slide in over the cavity, which were dry at the start.
 #[test]
 fn cavity_re100_40_across_follows_ghia() {
     let dp = 0.025;
@@ -388,11 +390,35 @@ fn cavity_re100_40_across_follows_ghia() {
         setup::options_for(&case).slip,
         isph::isph::options::SlipMode::NoSlip
     );
+    assert_eq!(setup::options_for(&case).density_source, 0.05);
     let o = run(&def, dp, 100, 10.0, 2.0);
     report(dp, 100, &o);
-    assert!(o.err.linf < 0.07 && o.err.rms < 0.04, "{:?}", o.err);
+    assert!(o.err.linf < 0.03 && o.err.rms < 0.015, "{:?}", o.err);
     let last_change = o.history.last().unwrap().1;
     assert!(last_change < 0.02, "not steady: {last_change} U over 2 s");
+    assert!(
+        o.closest_wall > 0.3,
+        "fluid {} dp from a wall",
+        o.closest_wall
+    );
+}
+
+/// Re = 1000 at 40 particles across to t = 40 s (about 60 s in release on two cores): the
+/// case that stopped at t ≈ 4 s when the projection alone let the fluid's volume drift away
+/// from the lid (docs/decisions.md, "Density-invariance source term"). Measured: Linf 0.136 U,
+/// RMS 0.075 U at 40 s, still falling by 0.015 U every 4 s (40 across under-resolves Re = 1000:
+/// 0.077 U at 67 across, 0.025 U at 100 across, docs/validation.md).
+/// Bounds: Linf < 0.18 U, RMS < 0.10 U — the measurement plus a third, for the particle noise
+/// of the profiles (0.01 U) and the flow's slow approach to its steady state; the profiles at
+/// t = 20 s (Linf 0.23 U) or a run that stops fail them. No fluid particle may come closer
+/// than 0.3 dp to a wall row (measured 0.67 dp).
+#[test]
+fn cavity_re1000_40_across_runs_and_approaches_ghia() {
+    let dp = 0.025;
+    let def = case_dir().join("LidDrivenCavity_Def.xml");
+    let o = run(&def, dp, 1000, 40.0, 4.0);
+    report(dp, 1000, &o);
+    assert!(o.err.linf < 0.18 && o.err.rms < 0.10, "{:?}", o.err);
     assert!(
         o.closest_wall > 0.3,
         "fluid {} dp from a wall",

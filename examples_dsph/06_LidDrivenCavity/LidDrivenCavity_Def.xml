@@ -76,6 +76,7 @@
             <parameter key="Boundary" value="2" comment="Boundary method 1:DBC, 2:mDBC" />
             <parameter key="SlipMode" value="2" comment="no-slip walls (ISPH: mirrored wall velocity)" />
             <parameter key="IsphFreeSurface" value="0" comment="isph only: no free-surface detection (enclosed flow)" />
+            <parameter key="IsphDensitySource" value="0.05" comment="isph only: density-invariance source; without it the volume drift stops Re = 1000 at t = 4 s (docs/decisions.md)" />
             <parameter key="TimeMax" value="30" comment="steady within the profile tolerance by then (docs/validation.md)" units_comment="seconds" />
             <parameter key="TimeOut" value="0.5" units_comment="seconds" />
             <parameter key="RhopOutMin" value="0" />

@@ -26,6 +26,9 @@ pub fn options_for(case: &Case) -> IsphOptions {
     if let Some(cs) = case.params.isph_shift_cs {
         o.shift = super::options::ShiftForm::ConstantCs(cs);
     }
+    if let Some(a) = case.params.isph_density_source {
+        o.density_source = a;
+    }
     o
 }
 

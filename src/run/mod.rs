@@ -360,6 +360,14 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
             opts.krylov, opts.precond, opts.tol, opts.max_iter, opts.amg_reuse
         ));
         log.line(&format!("FreeSurfaceThreshold={}", opts.fs_threshold));
+        log.line(&if opts.density_source > 0.0 {
+            format!(
+                "DensitySource=\"alpha={} (Shao & Lo 2003, relaxed as Asai et al. 2012)\"",
+                opts.density_source
+            )
+        } else {
+            "DensitySource=\"off\"".to_string()
+        });
         log.line(&format!(
             "WallBoundary=\"Adami et al. 2012 extrapolation, {:?}\"",
             opts.slip
