@@ -6,7 +6,8 @@
 # (examples_dsph/05_MovingSquare/Force_Re100_Colagrossi.csv).
 # Usage: tools/moving_square.sh [dp] [tmax] [Re] [cpu|gpu]   (defaults 0.05, 8, 100 and cpu; Re
 # sets the viscosity nu = U L / Re in a copy of the Def.xml; the reference numbers are for Re = 100
-# only; gpu runs `isph run -gpu`, on whatever adapter that opens, lavapipe included)
+# only; gpu runs `isph run -gpu`, on whatever adapter that opens, lavapipe included). RUN_OPTS in
+# the environment adds run options (e.g. RUN_OPTS=-isph_densrc:0.05) and a tag to the output folder.
 # Output in target/moving_square/dp<dp>_re<Re>[_gpu]: cd.csv (t;cd;cd_p;cd_v), cd.png, Run.out,
 # summary.txt (particles, wall time, machine load, C_D peak and 2-7 s mean).
 set -e
@@ -21,7 +22,7 @@ case "$device" in
 esac
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin="$root/target/release/isph"
-out="$root/target/moving_square/dp${dp}_re$re$suffix"
+out="$root/target/moving_square/dp${dp}_re$re$suffix$(echo "${RUN_OPTS:-}" | tr -c 'A-Za-z0-9.\n' '_')"
 [ -x "$bin" ] || (cd "$root" && cargo build --release)
 rm -rf "$out" && mkdir -p "$out"
 def="$root/examples_dsph/05_MovingSquare/MovingSquare_Def.xml"
@@ -33,7 +34,7 @@ if [ "$re" != "100" ]; then
 fi
 "$bin" gencase "${def%.xml}" "$out/MovingSquare" -dp:$dp > "$out/gencase.log"
 set +e
-/usr/bin/time -f "%e" -o "$out/wall.txt" "$bin" run "$out/MovingSquare" "$out" -tmax:$tmax $devflag > "$out/run.log" 2>&1
+/usr/bin/time -f "%e" -o "$out/wall.txt" "$bin" run "$out/MovingSquare" "$out" -tmax:$tmax $devflag ${RUN_OPTS:-} > "$out/run.log" 2>&1
 rc=$?
 set -e
 [ $rc -eq 0 ] || echo "run stopped early (see $out/Run.out): $(grep -m1 Exception "$out/Run.out")"
