@@ -879,7 +879,10 @@ mod tests {
         assert_eq!(c.params.isph_density_source, Some(0.05));
         assert_eq!(crate::isph::setup::options_for(&c).density_source, 0.05);
         for bad in ["1.5", "-0.1", "x"] {
-            let e = with(bad).err().expect("refused").to_string();
+            let Err(e) = with(bad) else {
+                panic!("IsphDensitySource {bad} accepted");
+            };
+            let e = e.to_string();
             assert!(
                 e.contains("IsphDensitySource") && e.contains("CaseDambreakVal2D.xml"),
                 "{bad}: {e}"
