@@ -87,7 +87,13 @@ fn reference(re: u32) -> Reference {
 /// The case at spacing `dp` and Reynolds number `re` (ν = U L / Re replaces the case's Visco,
 /// as DualSPHysics's `-viscolam` would).
 fn load(def: &Path, dp: f64, re: f64) -> Case {
-    let dir = std::env::temp_dir().join(format!("isph_cavity_{}_{dp}", std::process::id()));
+    // One folder per call: the tests run in parallel threads of one process, at the same dp.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let k = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!(
+        "isph_cavity_{}_{k}_{dp}_re{re}",
+        std::process::id()
+    ));
     let _ = std::fs::remove_dir_all(&dir);
     let (path, _) = isph::cli::gencase::generate_case(def, Some(dp), &dir).expect("gencase");
     let mut case = Case::load(&path).expect("load");
