@@ -1168,9 +1168,6 @@ fn kernel_sum(
     s
 }
 
-/// Kernel sum of a full support on the square (cubic) lattice of spacing `dp`, the arrangement
-/// GenCase fills: the rest state the density-invariance source restores, whatever the
-/// kernel's discrete normalisation error (1 % in 2-D at h = 1.3 dp).
 /// The `Δt²` of the density-invariance source α(1 − σ_i/σ0)/Δt², as `Δt · max(Δt, Δt_a)` with
 /// `Δt_a` the step the stability rules allow ([`CpuIsph::next_dt`]).
 ///
@@ -1184,6 +1181,9 @@ pub fn density_source_dt2(dt: f64, dt_allowed: f64) -> f64 {
     dt * dt.max(dt_allowed)
 }
 
+/// Kernel sum of a full support on the square (cubic) lattice of spacing `dp`, the arrangement
+/// GenCase fills: the rest state the density-invariance source restores, whatever the
+/// kernel's discrete normalisation error (1 % in 2-D at h = 1.3 dp).
 pub fn lattice_kernel_sum(k: &Kernel, dp: f64, vol: f64, dim2: bool) -> f64 {
     let m = (k.support / dp).ceil() as i64 + 1;
     let ys = if dim2 { 0..=0 } else { -m..=m };
