@@ -7,6 +7,9 @@
 # included, so that a film one particle thick on the floor counts (fluid alone never reaches 0.5
 # in a single layer); the floor surface is the wall particles' plane + dp/2 (where the lowest
 # fluid particle's volume starts), so the lines start there and dp/2 is subtracted.
+# H_RULE=wetted (default) reads each line as a resistance wave probe does, the wetted length above
+# the floor (measuretool -isph_wetted), so a jet crossing the line above a dry gap adds its
+# thickness, not its height; H_RULE=highest is MeasureTool's own rule, the highest crossing.
 # Pressures: Shepard interpolation of the fluid one dp in front of the face. -kclimit:0.1: P1
 # sits in the corner of the floor and the face (0.021 m up, half a particle at dp = 0.04), where
 # fluid can fill at most a quarter of the kernel (measured 0.11-0.26 while submerged, so the
@@ -34,6 +37,11 @@ awk -v d="$DP" '/^POINTSLIST/{print; b=1; next} b==1 && NF==3 {printf "%s %s %.6
   "$REF/Gauges_H.txt" >"$OUT/lines_H.txt"
 awk -v d="$DP" '/^POINTS/{p=1; print; next} p && NF==3 {printf "%.6f %s %s\n", $1+d, $2, $3; next} {print}' \
   "$REF/Gauges_P.txt" >"$OUT/probes_P.txt"
+case "${H_RULE:-wetted}" in
+  wetted) hrule="-isph_wetted" ;;
+  highest) hrule="" ;;
+  *) echo "H_RULE: wetted or highest, not '$H_RULE'"; exit 2 ;;
+esac
 modes="isph"
 [ "${SKIP_WCSPH:-0}" = 1 ] || modes="isph wcsph"
 for m in $modes; do
@@ -50,7 +58,7 @@ for m in $modes; do
   echo "== $m"
   grep -E "Total Runtime|Steps of simulation|PPE iterations per step|Excluded particles" "$OUT/$m/Run.out" || true
   "$BIN" measuretool -dirdata "$OUT/$m/data" -points "$OUT/lines_H.txt" \
-    -elevation:0.5 -savecsv "$OUT/$m/H" >"$OUT/$m/measure_H.log"
+    -elevation:0.5 $hrule -savecsv "$OUT/$m/H" >"$OUT/$m/measure_H.log"
   "$BIN" measuretool -dirdata "$OUT/$m/data" -points "$OUT/probes_P.txt" -onlytype:-all,+fluid \
     -kclimit:0.1 -vars:-all,+press -savecsv "$OUT/$m/P" >"$OUT/$m/measure_P.log"
 done

@@ -502,7 +502,11 @@ fn process_part(
             .map(|l| {
                 let z: Vec<f64> = l.idx.iter().map(|&i| pts[i][2]).collect();
                 let k: Vec<f64> = l.idx.iter().map(|&i| kcs[i]).collect();
-                interp::elevation(&z, &k, th) as f32
+                if cfg.elevation_wetted {
+                    interp::wetted_height(&z, &k, th) as f32
+                } else {
+                    interp::elevation(&z, &k, th) as f32
+                }
             })
             .collect();
         let epts: Vec<[f64; 3]> = lines

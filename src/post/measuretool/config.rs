@@ -35,6 +35,9 @@ pub struct Config {
     pub vars: Vec<String>,
     /// `-elevation[:threshold]`.
     pub elevation: Option<f64>,
+    /// `-isph_wetted` (ours, not MeasureTool's): the elevation as the wetted length of the line
+    /// above its lowest point ([`super::interp::wetted_height`]) instead of the highest crossing.
+    pub elevation_wetted: bool,
     /// Kernel-correction rule.
     pub kc: KcRule,
     /// `-savevtk` base.
@@ -83,6 +86,7 @@ pub fn parse(argv: &[String]) -> PostResult<Config> {
         points: PointSet::default(),
         vars: Vec::new(),
         elevation: None,
+        elevation_wetted: false,
         kc: KcRule::default(),
         savevtk: None,
         savecsv: None,
@@ -122,6 +126,7 @@ pub fn parse(argv: &[String]) -> PostResult<Config> {
                     None => 0.4,
                 })
             }
+            "isph_wetted" => c.elevation_wetted = true,
             "kclimit" => c.kc.limit = num(&o, 0)?,
             "kcdummy" => c.kc.dummy = num(&o, 0)?,
             "kcusedummy" => c.kc.use_dummy = boolv(&o)?,

@@ -185,9 +185,55 @@ pub fn elevation(z: &[f64], kc: &[f64], threshold: f64) -> f64 {
     }
 }
 
+/// Water height as a resistance wave probe reads it: the line's lowest z plus the length of
+/// the line where the kernel sum is at or above `threshold` (linear between points), wherever
+/// along the line it is. For water that fills the line from its foot up this equals
+/// [`elevation`]; a sheet of spray crossing the line above a dry gap adds its thickness, not
+/// its height. (SPHERIC Test 2 at dp = 0.02: a jet thrown over the box crosses gauge H1 at
+/// 0.4–0.6 m, 0.1 s before the water reaches it, and the highest crossing reads 0.59 m.)
+pub fn wetted_height(z: &[f64], kc: &[f64], threshold: f64) -> f64 {
+    let n = z.len().min(kc.len());
+    if n == 0 {
+        return 0.0;
+    }
+    let mut wet = 0.0;
+    for k in 0..n.saturating_sub(1) {
+        let (a, b) = (kc[k] - threshold, kc[k + 1] - threshold);
+        let dz = z[k + 1] - z[k];
+        wet += if a >= 0.0 && b >= 0.0 {
+            dz
+        } else if a >= 0.0 {
+            dz * a / (a - b)
+        } else if b >= 0.0 {
+            dz * b / (b - a)
+        } else {
+            0.0
+        };
+    }
+    z[0] + wet
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A column from the foot up reads as the highest crossing; a sheet above a dry gap adds
+    /// only its thickness; a dry line reads its foot.
+    #[test]
+    fn wetted_height_counts_only_wet_lengths() {
+        let z = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
+        let column = [1.0, 1.0, 0.2, 0.0, 0.0, 0.0];
+        assert!((wetted_height(&z, &column, 0.6) - elevation(&z, &column, 0.6)).abs() < 1e-12);
+        assert!((wetted_height(&z, &column, 0.6) - 1.5).abs() < 1e-12);
+        // The same column and a sheet around z = 4 (wet from 3.5 to 4.5 at threshold 0.5).
+        let sheet = [1.0, 1.0, 0.2, 0.0, 1.0, 0.0];
+        assert!((elevation(&z, &sheet, 0.5) - 4.5).abs() < 1e-12);
+        let w = wetted_height(&z, &sheet, 0.5);
+        // The column up to its crossing at 1.625, plus the sheet from 3.5 to 4.5.
+        assert!((w - (1.625 + 1.0)).abs() < 1e-12, "{w}");
+        assert_eq!(wetted_height(&z, &[0.0; 6], 0.5), 0.0);
+        assert_eq!(wetted_height(&z, &[1.0; 6], 0.5), 5.0);
+    }
 
     #[test]
     fn kernel_integrates_to_one_in_2d() {
