@@ -930,15 +930,7 @@ fn gpu_stage_parity_density_source() {
         o.reorder_every = 0;
         o.density_source = alpha;
         let mut s = CpuIsph::from_case(&case, o).0;
-        let nb = s.p.n_bound;
-        let floor = s.p.pos[nb..]
-            .iter()
-            .map(|r| r[2])
-            .fold(f64::INFINITY, f64::min)
-            - 0.5 * case.dp;
-        for r in &mut s.p.pos[nb..] {
-            r[2] = floor + (r[2] - floor) * 0.97;
-        }
+        crate::isph::tests::squeeze_towards_floor(&mut s, case.dp, 0.03);
         s
     };
     let mut cpu = squeezed(0.05);

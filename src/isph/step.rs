@@ -228,18 +228,11 @@ impl CpuIsph {
         if self.opts.dt_fixed > 0.0 {
             return self.opts.dt_fixed;
         }
-        let h = self.kernel.h;
-        let nb = self.p.n_bound;
-        let umax = (nb..self.p.len())
-            .into_par_iter()
-            .map(|i| dot(&self.p.vel[i], &self.p.vel[i]))
-            .reduce(|| 0.0, f64::max)
-            .sqrt();
         dt_rule(
             &self.opts,
             &self.phys,
-            h,
-            umax,
+            self.kernel.h,
+            self.p.max_fluid_speed(),
             self.wave_speed,
             self.last_accel,
         )

@@ -322,6 +322,22 @@ fn lattice_kernel_sum_is_one_on_a_full_support() {
     }
 }
 
+/// Squeezes the fluid lattice towards the floor by the fraction `squeeze` (a volume error of
+/// that fraction) and returns the floor surface, half a spacing under the lowest fluid row
+/// (GenCase's layout). Shared by the density-source tests of both backends.
+pub(crate) fn squeeze_towards_floor(s: &mut CpuIsph, dp: f64, squeeze: f64) -> f64 {
+    let nb = s.p.n_bound;
+    let floor = s.p.pos[nb..]
+        .iter()
+        .map(|r| r[2])
+        .fold(f64::INFINITY, f64::min)
+        - 0.5 * dp;
+    for r in &mut s.p.pos[nb..] {
+        r[2] = floor + (r[2] - floor) * (1.0 - squeeze);
+    }
+    floor
+}
+
 /// Mean height of the fluid column after `t` s of a 2-D still tank whose fluid lattice starts
 /// squeezed towards the floor by `squeeze` (a volume error of that fraction), with the
 /// density-invariance relaxation `alpha`.
@@ -335,15 +351,7 @@ fn squeezed_column_height(alpha: f64, squeeze: f64, t: f64) -> (f64, f64) {
     let mean_z =
         |s: &CpuIsph| s.p.pos[nb..].iter().map(|r| r[2]).sum::<f64>() / (s.p.len() - nb) as f64;
     let z0 = mean_z(&s);
-    // Floor surface half a spacing under the first fluid row (GenCase's layout).
-    let floor = s.p.pos[nb..]
-        .iter()
-        .map(|r| r[2])
-        .fold(f64::INFINITY, f64::min)
-        - 0.5 * dp;
-    for r in &mut s.p.pos[nb..] {
-        r[2] = floor + (r[2] - floor) * (1.0 - squeeze);
-    }
+    let floor = squeeze_towards_floor(&mut s, dp, squeeze);
     while s.time < t - 1e-12 {
         let dt = s.next_dt().min(t - s.time);
         s.step(dt).expect("step");
@@ -385,15 +393,7 @@ fn density_source_is_no_burst_in_a_short_step() {
         let mut o = IsphOptions::defaults(2);
         o.density_source = 0.05;
         let mut s = CpuIsph::from_case(&case, o).0;
-        let nb = s.p.n_bound;
-        let floor = s.p.pos[nb..]
-            .iter()
-            .map(|r| r[2])
-            .fold(f64::INFINITY, f64::min)
-            - 0.5 * dp;
-        for r in &mut s.p.pos[nb..] {
-            r[2] = floor + (r[2] - floor) * 0.97;
-        }
+        squeeze_towards_floor(&mut s, dp, 0.03);
         let dt = s.next_dt() / shorten;
         s.step(dt).expect("step").max_speed
     };

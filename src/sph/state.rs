@@ -148,6 +148,16 @@ impl Particles {
         self.len() - self.n_bound
     }
 
+    /// Largest fluid speed: the time-step rule's |u|max, on both backends.
+    pub fn max_fluid_speed(&self) -> f64 {
+        use rayon::prelude::*;
+        self.vel[self.n_bound..]
+            .par_iter()
+            .map(|v| v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+            .reduce(|| 0.0, f64::max)
+            .sqrt()
+    }
+
     #[inline]
     pub fn is_bound(&self, i: usize) -> bool {
         i < self.n_bound

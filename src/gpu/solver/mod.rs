@@ -112,7 +112,7 @@ impl GpuIsph {
         let nb = p.n_bound;
         let (wave_speed, ref_speed) = crate::isph::step::reference_speeds(p, &phys);
         let norm = |a: &[f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-        let umax = (nb..p.len()).map(|i| norm(&p.vel[i])).fold(0.0, f64::max);
+        let umax = p.max_fluid_speed();
         let g = norm(&phys.gravity);
         let cell = kernel.support + 0.1 * phys.dp;
         let origin = phys.domain_min;
@@ -319,10 +319,7 @@ impl GpuIsph {
     pub fn upload(&mut self, p: &Particles) -> Result<(), GpuError> {
         // The time-step rule (and the density source's Δt², `next_dt`) must see these
         // velocities, not the last corrector's.
-        let norm = |a: &[f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-        self.umax = (p.n_bound..p.len())
-            .map(|i| norm(&p.vel[i]))
-            .fold(0.0, f64::max);
+        self.umax = p.max_fluid_speed();
         self.host = p.clone();
         self.host_dirty = false;
         self.host_current = true;
