@@ -56,7 +56,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         return;
     }
     let fi = fsw[i];
-    if (P.enclosed == 0u && fi.l1.z <= P.fs_thr) {
+    if (P.enclosed == 0u && (fi.l1.z <= P.fs_thr || fi.av.w != 0.0)) {
         for (var k = a; k < e; k++) { vals_set(k, 0.0); }
         vals_set(e, 1.0);
         rhs[i] = 0.0;

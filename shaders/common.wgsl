@@ -22,6 +22,7 @@ struct Params {
     // sigma0: the density-invariance source's reference kernel sum (0 when α = 0).
     nlx: i32, nly: i32, nlz: i32, sigma0: f32,
     rlx: f32, rly: f32, rlz: f32, dens_dt2: f32, // the density source's Δt·max(Δt, Δt_allowed)
+    scan: u32, _s1: u32, _s2: u32, _s3: u32,        // Marrone et al.'s surface scan on
 };
 
 struct Pos { o: vec3<f32>, _p: f32, c: vec3<i32>, _q: i32 };

@@ -69,8 +69,9 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         pos[i] = wrap(renorm(q));
         vel[i] = vec4<f32>(u, 0.0);
         let du = u - un;
+        let surface = P.enclosed == 0u && (fi.l1.z <= P.fs_thr || fi.av.w != 0.0);
         st = vec4<u32>(bits(dot(u, u)), bits(dot(du, du)),
-                       select(0u, 1u, P.enclosed == 0u && fi.l1.z <= P.fs_thr), select(1u, 0u, fi.sg.w != 0.0));
+                       select(0u, 1u, surface), select(1u, 0u, fi.sg.w != 0.0));
     }
     wmax[lid.x] = st;
     workgroupBarrier();

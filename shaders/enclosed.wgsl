@@ -17,7 +17,7 @@ fn census(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: v
     if (i >= P.n) { return; }
     if (i < P.nb) { interior[i] = 0u; return; }
     let fi = fsw[i];
-    if (P.enclosed == 0u && fi.l1.z <= P.fs_thr) { atomicAdd(&count[0], 1u); }
+    if (P.enclosed == 0u && (fi.l1.z <= P.fs_thr || fi.av.w != 0.0)) { atomicAdd(&count[0], 1u); }
     var ok = fi.sg.w != 0.0;
     let e = row_start[i + 1u] - 1u;   // last entry is the diagonal
     for (var k = row_start[i]; k < e && ok; k++) {

@@ -5,6 +5,9 @@
 //           times τ_i ∈ [VISC_TAU_MIN, VISC_TAU_MAX] below the free surface with the
 //           Schwaiger Laplacian; the CPU's constants, prepended by the host)
 //   S_i   = Σ_j V_j F′_ij r_ij,   τ_i = −(1/d) Σ_c 1 / (Σ_j V_j F_ij r_c²)  (Schwaiger)
+//   av.w  = 1 for a surface particle the divergence test misses (D_i > FS) and Marrone et
+//           al.'s umbrella scan finds (isph::free_surface): λ_min(M_i) ≤ SCAN_LAMBDA and no
+//           neighbour in the umbrella of the outward normal −L_i S_i
 // Walls see the boundary sweep's velocity; only wet walls count in D_i (the wet-wall
 // indicator), walls without fluid in reach (s_b = 0) only in the viscous term.
 struct FluidOut { l0: vec4<f32>, l1: vec4<f32>, sg: vec4<f32>, av: vec4<f32> };
@@ -16,6 +19,15 @@ struct FluidOut { l0: vec4<f32>, l1: vec4<f32>, sg: vec4<f32>, av: vec4<f32> };
 @group(0) @binding(5) var<storage, read> cols: chunked<u32>;
 @group(0) @binding(6) var<storage, read_write> fsw: array<FluidOut>;
 @group(0) @binding(7) var<storage, read> wet: array<u32>;
+
+// Whether x_j (r = x_j − x_i) lies in the umbrella of normal n (free_surface::in_umbrella):
+// the 90° cone from x_i out to √2 h, then the sphere of radius h about x_i + h n.
+fn in_umbrella(r: vec3<f32>, n: vec3<f32>) -> bool {
+    let d = r - P.h * n;
+    if (dot(r, r) >= 2.0 * P.h * P.h) { return dot(d, d) < P.h * P.h; }
+    let a = dot(d, n);
+    return abs(a) + length(d - a * n) < P.h;
+}
 
 // Smallest and largest eigenvalue of the symmetric [[a b c][b d e][c e f]] (2-D: x–z block).
 fn eig_bounds(m: array<f32, 6>) -> vec2<f32> {
@@ -113,6 +125,28 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     let tau = -ts / na;
     // The Schwaiger normalisation also makes the viscous Laplacian exact for quadratic fields
     // (below the free surface, bounded as in CpuIsph::fluid_sweep).
-    if (P.schwaiger != 0u && dv > P.fs_thr) { av *= clamp(tau, VISC_TAU_MIN, VISC_TAU_MAX); }
-    fsw[i] = FluidOut(l0, vec4<f32>(l1, dv, tau), vec4<f32>(sg, ok), vec4<f32>(av, 0.0));
+    // The umbrella scan (CpuIsph::fluid_sweep, isph::free_surface).
+    var surf = 0.0;
+    if (P.scan != 0u && P.enclosed == 0u && dv > P.fs_thr && eb.x <= SCAN_LAMBDA) {
+        var nv = -vec3<f32>(l0.x * sg.x + l0.y * sg.y + l0.z * sg.z,
+                            l0.y * sg.x + l0.w * sg.y + l1.x * sg.z,
+                            l0.z * sg.x + l1.x * sg.y + l1.y * sg.z);
+        if (P.dim2 != 0u) { nv.y = 0.0; }
+        let len = length(nv);
+        if (len > 1e-12 * (1.0 + length(sg))) {
+            let nrm = nv / len;
+            var empty = true;
+            for (var k = row_start[i]; k < e; k++) {
+                let j = cols_at(k);
+                if (j == i || (j < P.nb && (bsw[j].w <= 0.0 || wet[j] == 0u))) { continue; }
+                let r = rij(pos_s[j], pi);
+                if (dot(r, r) < P.support2 && in_umbrella(r, nrm)) { empty = false; break; }
+            }
+            if (empty) { surf = 1.0; }
+        }
+    }
+    if (P.schwaiger != 0u && dv > P.fs_thr && surf == 0.0) {
+        av *= clamp(tau, VISC_TAU_MIN, VISC_TAU_MAX);
+    }
+    fsw[i] = FluidOut(l0, vec4<f32>(l1, dv, tau), vec4<f32>(sg, ok), vec4<f32>(av, surf));
 }

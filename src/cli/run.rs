@@ -29,6 +29,8 @@ ISPH options (ours):
   -isph_reorder:<n>  (steps between re-sorts of the fluid by cell; 0 = never)
   -isph_dt:<dt>         fixed time step
   -isph_densrc:<a>      density-invariance PPE source a(1 - sigma/sigma0)/dt^2 (default 0 = off)
+  -isph_fsscan:0|1      Marrone et al. (2010) geometric scan for surface particles the
+                        divergence test misses (default 1)
   -viscoart:<alpha> -viscolam:<nu> -viscoboundfactor:<f>   override the case's viscosity
                         (an artificial alpha becomes nu = alpha h c0 / (2(d+2)) as the case's does)
   -wcsph                run DualSPHysics's weakly compressible scheme instead (comparisons)
@@ -281,6 +283,13 @@ pub fn parse(argv: &[String]) -> Result<Parsed, String> {
                 }
                 cfg.isph.density_source = Some(a);
             }
+            "isph_fsscan" => {
+                cfg.isph.surface_scan = Some(match o.arg(0).unwrap_or("1") {
+                    "1" => true,
+                    "0" => false,
+                    _ => return Err(format!("Option '{}': expected 0 or 1.", o.text)),
+                })
+            }
             "isph_shift" => {
                 cfg.isph.shift = Some(match o.arg(0).unwrap_or("").to_ascii_lowercase().as_str() {
                     "none" | "0" => ShiftForm::None,
@@ -493,6 +502,18 @@ mod tests {
             Some(0.0)
         );
         assert!(parse(&s(&["c", "-viscolam:-1"])).is_err());
+    }
+
+    /// The geometric surface scan can be switched off (to reproduce runs made before it).
+    #[test]
+    fn surface_scan_option() {
+        for (arg, want) in [("-isph_fsscan:0", false), ("-isph_fsscan:1", true)] {
+            let Ok(Parsed::Run(c, _)) = parse(&s(&["c", arg])) else {
+                panic!("not a run");
+            };
+            assert_eq!(c.isph.surface_scan, Some(want));
+        }
+        assert!(parse(&s(&["c", "-isph_fsscan:2"])).is_err());
     }
 
     /// The density-invariance relaxation reaches the run; outside [0, 1] is refused (α = 1

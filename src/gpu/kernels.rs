@@ -26,8 +26,12 @@ const COMMON: &str = include_str!("../../shaders/common.wgsl");
 /// Constants the CPU stages define, written into every module so that the two backends
 /// cannot drift apart (a shader literal would).
 fn host_constants() -> String {
+    use crate::isph::free_surface::SCAN_LAMBDA;
     use crate::isph::step::{VISC_TAU_MAX, VISC_TAU_MIN};
-    format!("const VISC_TAU_MIN: f32 = {VISC_TAU_MIN:?};\nconst VISC_TAU_MAX: f32 = {VISC_TAU_MAX:?};\n")
+    format!(
+        "const VISC_TAU_MIN: f32 = {VISC_TAU_MIN:?};\nconst VISC_TAU_MAX: f32 = {VISC_TAU_MAX:?};\n\
+         const SCAN_LAMBDA: f32 = {SCAN_LAMBDA:?};\n"
+    )
 }
 
 /// Most chunks one array may be split into: bindings of chunk c ≥ 1 of the array declared at

@@ -106,6 +106,9 @@ struct Diffs {
     div: f64,
     lmat: f64,
     flag_mismatch: usize,
+    /// Fluid particles whose surface-scan flag differs, and how many the CPU flagged.
+    surface_mismatch: usize,
+    scanned: usize,
     a_visc: f64,
     grad_sum: f64,
     tau: f64,
@@ -177,6 +180,10 @@ fn step_both(cpu: &mut CpuIsph, gpu: &mut GpuIsph, dt: f64) -> Diffs {
     df.flag_mismatch = (nb..n)
         .filter(|&i| gf.corrected[i] != cf.corrected[i])
         .count();
+    df.surface_mismatch = (nb..n)
+        .filter(|&i| gf.scanned_surface[i] != cf.scanned_surface[i])
+        .count();
+    df.scanned = (nb..n).filter(|&i| cf.scanned_surface[i]).count();
     df.lmat = max_by(nb..n, |i| {
         if gf.corrected[i] != cf.corrected[i] {
             return 0.0;
@@ -315,6 +322,11 @@ fn check(df: &Diffs, what: &str) {
     );
     assert!(df.div < 1e-5, "{what}: D differs by {}", df.div);
     assert_eq!(df.flag_mismatch, 0, "{what}: corrected flags differ");
+    assert_eq!(
+        df.surface_mismatch, 0,
+        "{what}: surface-scan flags differ ({} scanned on the CPU)",
+        df.scanned
+    );
     assert!(df.lmat < 2e-4, "{what}: L differs by {}", df.lmat);
     assert!(df.a_visc < 1e-5, "{what}: a_visc differs by {}", df.a_visc);
     assert!(df.grad_sum < 1e-5, "{what}: S differs by {}", df.grad_sum);
@@ -966,6 +978,46 @@ fn gpu_stage_parity_density_source() {
         let dt = cpu.next_dt();
         if k == 0 || k == 5 {
             let df = step_both(&mut cpu, &mut gpu, dt);
+            check(&df, &format!("{name} step {k}"));
+        } else {
+            cpu.step(dt).expect("cpu step");
+        }
+    }
+}
+
+/// The geometric surface scan (isph::free_surface) on both backends: a dam-break column
+/// squeezed to 0.75 dp between rows, whose top row the divergence test misses and the scan finds
+/// (the CPU test `surface_scan_finds_a_compressed_surface_the_divergence_test_misses`). Every
+/// stage is checked at steps 0 and 5 as in [`check`], the scan's flags exactly.
+#[test]
+fn gpu_stage_parity_surface_scan() {
+    let name = "gpu_stage_parity_surface_scan";
+    let Some(dev) = device_or_skip(name) else {
+        return;
+    };
+    let case = dambreak_2d(0.4, 0.1, 0.2, 0.3, 0.01);
+    let mut o = IsphOptions::defaults(2);
+    o.reorder_every = 0;
+    let unsqueezed = CpuIsph::from_case(&case, o.clone()).0;
+    let mut cpu = CpuIsph::from_case(&case, o).0;
+    crate::isph::tests::squeeze_towards_floor(&mut cpu, case.dp, 0.25);
+    let mut gpu = GpuIsph::new(
+        dev,
+        cpu.kernel,
+        cpu.opts.clone(),
+        cpu.phys.clone(),
+        &unsqueezed.p,
+    )
+    .expect("GPU solver");
+    for k in 0..6 {
+        let dt = cpu.next_dt();
+        if k == 0 || k == 5 {
+            let df = step_both(&mut cpu, &mut gpu, dt);
+            eprintln!(
+                "{name} step {k}: {} particles found by the scan",
+                df.scanned
+            );
+            assert!(df.scanned >= 8, "step {k}: the scan had nothing to find");
             check(&df, &format!("{name} step {k}"));
         } else {
             cpu.step(dt).expect("cpu step");

@@ -61,7 +61,7 @@ pub fn invert(m: &Sym3, dim2: bool) -> (Sym3, bool) {
 
 /// Smallest and largest eigenvalue of a symmetric matrix (closed form in 2-D, trigonometric
 /// solution of the characteristic cubic in 3-D).
-fn eig_bounds(m: &Sym3, dim2: bool) -> (f64, f64) {
+pub fn eig_bounds(m: &Sym3, dim2: bool) -> (f64, f64) {
     let [a, b, c, d, e, f] = *m;
     if dim2 {
         // [[a c][c f]] in the x–z plane.

@@ -3,6 +3,7 @@
 pub mod adami_boundary;
 pub mod correction;
 pub mod enclosed;
+pub mod free_surface;
 pub mod lind_shifting;
 pub mod options;
 pub mod setup;

@@ -100,6 +100,9 @@ pub struct IsphOptions {
     /// 2012 relax it with α ≪ 1). The divergence-free projection alone lets position errors
     /// (volume drift) accumulate step after step; this term pulls them back. 0 = off.
     pub density_source: f64,
+    /// Marrone et al.'s geometric scan for surface particles the divergence test misses
+    /// ([`super::free_surface`]).
+    pub surface_scan: bool,
 }
 
 impl IsphOptions {
@@ -126,6 +129,7 @@ impl IsphOptions {
             dt_fixed: 0.0,
             max_speed_factor: 50.0,
             density_source: 0.0,
+            surface_scan: true,
             wall_p_nonneg: false,
             wet_walls: true,
             wall_clamp: true,

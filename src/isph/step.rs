@@ -22,6 +22,7 @@ use crate::sph::state::Particles;
 use super::adami_boundary::{self, BoundarySweep};
 use super::correction::{self, Sym3};
 use super::enclosed;
+use super::free_surface;
 use super::lind_shifting;
 use super::options::{IsphOptions, KrylovKind, Laplacian, Precond};
 
@@ -120,6 +121,9 @@ pub struct FluidSweep {
     pub grad_sum: Vec<[f64; 3]>,
     /// Schwaiger's normalisation τ_i (1 for full support).
     pub tau: Vec<f64>,
+    /// Surface particles found by the geometric scan of [`free_surface`] that the divergence
+    /// test missed (`D_i > FS`).
+    pub scanned_surface: Vec<bool>,
 }
 
 /// The CPU ISPH solver: particle state plus the scratch its stages reuse.
@@ -434,9 +438,11 @@ impl CpuIsph {
         let pf = &self.pair_fp;
         let schwaiger_visc = self.opts.laplacian == Laplacian::Schwaiger;
         let fs_thr = self.opts.fs_threshold;
+        let scan = self.opts.surface_scan && !self.enclosed;
+        let h = k.h;
         let this = &*self;
-        // (D, L, corrected, a_visc, S, τ) per fluid particle.
-        type SweepRow = (f64, Sym3, bool, [f64; 3], [f64; 3], f64);
+        // (D, L, corrected, a_visc, S, τ, scanned surface) per fluid particle.
+        type SweepRow = (f64, Sym3, bool, [f64; 3], [f64; 3], f64, bool);
         let results: Vec<SweepRow> = (nb..n)
             .into_par_iter()
             .map(|i| {
@@ -477,6 +483,21 @@ impl CpuIsph {
                     }
                 }
                 let (l, ok) = correction::invert(&m, dim2);
+                let surface = scan
+                    && d > fs_thr
+                    && free_surface::lambda_min(&m, dim2) <= free_surface::SCAN_LAMBDA
+                    && free_surface::outward_normal(&l, &sg, dim2).is_some_and(|nrm| {
+                        !nl.of(i).iter().any(|&j| {
+                            let j = j as usize;
+                            // Fluid and wet walls, the neighbours D counts: a wall standing
+                            // above the water is no fluid over the surface.
+                            if j == i || (j < nb && !this.bsweep.active[j]) {
+                                return false;
+                            }
+                            let rji = per.rij(&pos[j], &pos[i]);
+                            dot(&rji, &rji) < k.support2 && free_surface::in_umbrella(&rji, &nrm, h)
+                        })
+                    });
                 // Schwaiger (2008) normalisation: τ = −(1/d) Σ_c 1/(Σ_j V_j F_ij r_c²).
                 let axes: &[usize] = if dim2 { &[0, 2] } else { &[0, 1, 2] };
                 let tau = -axes
@@ -491,13 +512,13 @@ impl CpuIsph {
                 // below the free surface and bounded: on truncated supports τ grows without
                 // limit (a splash particle with few neighbours), which made the dam break
                 // explode at t = 1.94 s.
-                if schwaiger_visc && d > fs_thr {
+                if schwaiger_visc && d > fs_thr && !surface {
                     let t = tau.clamp(VISC_TAU_MIN, VISC_TAU_MAX);
                     for v in av.iter_mut() {
                         *v *= t;
                     }
                 }
-                (d, l, ok, av, sg, tau)
+                (d, l, ok, av, sg, tau, surface)
             })
             .collect();
         let fs = &mut self.fsweep;
@@ -507,8 +528,10 @@ impl CpuIsph {
         fs.a_visc.resize(n, [0.0; 3]);
         fs.grad_sum.resize(n, [0.0; 3]);
         fs.tau.resize(n, 1.0);
-        for (off, (d, l, ok, av, sg, tau)) in results.into_iter().enumerate() {
+        fs.scanned_surface.resize(n, false);
+        for (off, (d, l, ok, av, sg, tau, surface)) in results.into_iter().enumerate() {
             let i = nb + off;
+            fs.scanned_surface[i] = surface;
             fs.grad_sum[i] = sg;
             fs.tau[i] = tau;
             fs.div_pos[i] = d;
@@ -538,7 +561,8 @@ impl CpuIsph {
     }
 
     pub fn is_free_surface(&self, i: usize) -> bool {
-        !self.enclosed && self.fsweep.div_pos[i] <= self.opts.fs_threshold
+        !self.enclosed
+            && (self.fsweep.div_pos[i] <= self.opts.fs_threshold || self.fsweep.scanned_surface[i])
     }
 
     fn count_free_surface(&self) -> usize {

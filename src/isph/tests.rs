@@ -402,3 +402,61 @@ fn density_source_is_no_burst_in_a_short_step() {
     assert!(full > 0.0);
     assert!(short < 2.0 * full, "short step {short} against full {full}");
 }
+
+/// A fluid squeezed to 0.75 dp between rows reads D > FS on its top row, so the divergence test
+/// alone gives those surface particles PPE rows of their own (the failure of docs/validation.md's
+/// rolled tank, where a compressed run-up sheet did this). Marrone et al.'s scan
+/// ([`super::free_surface`]) must find every particle of the top row, and none below the second
+/// row (where the umbrella above holds the top rows).
+#[test]
+fn surface_scan_finds_a_compressed_surface_the_divergence_test_misses() {
+    let (w, depth, dp) = (0.3, 0.15, 0.0125);
+    let case = tank_2d(w, depth, 0.3, dp);
+    let classify = |scan: bool| {
+        let mut o = IsphOptions::defaults(2);
+        o.surface_scan = scan;
+        let mut s = CpuIsph::from_case(&case, o).0;
+        squeeze_towards_floor(&mut s, dp, 0.25);
+        let dt = s.next_dt();
+        s.advect(dt);
+        s.build_neighbours();
+        s.boundary_sweep();
+        s.fluid_sweep();
+        let nb = s.p.n_bound;
+        let top = s.p.pos[nb..]
+            .iter()
+            .map(|r| r[2])
+            .fold(f64::NEG_INFINITY, f64::max);
+        // Rows counted down from the top, at the squeezed spacing.
+        let row = |i: usize| ((top - s.p.pos[i][2]) / (0.75 * dp)).round() as usize;
+        let mut on_top = (0, 0);
+        let mut deep_fs = 0;
+        let mut top_d = f64::INFINITY;
+        for i in nb..s.p.len() {
+            let fs = s.is_free_surface(i);
+            match row(i) {
+                0 => {
+                    on_top.0 += 1;
+                    on_top.1 += fs as usize;
+                    top_d = top_d.min(s.div_pos()[i]);
+                }
+                1 => {}
+                _ => deep_fs += fs as usize,
+            }
+        }
+        (on_top, deep_fs, top_d)
+    };
+    let ((n_top, found_plain), deep_plain, top_d) = classify(false);
+    eprintln!("divergence test: {found_plain} of {n_top} top-row particles, min D {top_d:.3}");
+    // The premise: the squeeze hides the surface from the divergence test.
+    assert!(
+        top_d > 1.5,
+        "top-row D = {top_d}: the case does not test the scan"
+    );
+    assert!(found_plain < n_top / 2);
+    assert_eq!(deep_plain, 0);
+    let ((_, found), deep, _) = classify(true);
+    eprintln!("with the scan: {found} of {n_top}; deeper than the second row: {deep}");
+    assert_eq!(found, n_top, "the scan missed top-row particles");
+    assert_eq!(deep, 0, "the scan flagged particles inside the fluid");
+}

@@ -46,6 +46,7 @@ pub struct IsphOverrides {
     pub amg_reuse: Option<u32>,
     pub reorder_every: Option<u32>,
     pub density_source: Option<f64>,
+    pub surface_scan: Option<bool>,
 }
 
 impl IsphOverrides {
@@ -85,6 +86,9 @@ impl IsphOverrides {
         }
         if let Some(v) = self.density_source {
             o.density_source = v;
+        }
+        if let Some(v) = self.surface_scan {
+            o.surface_scan = v;
         }
     }
 }
@@ -360,6 +364,14 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
             opts.krylov, opts.precond, opts.tol, opts.max_iter, opts.amg_reuse
         ));
         log.line(&format!("FreeSurfaceThreshold={}", opts.fs_threshold));
+        log.line(&if opts.surface_scan {
+            format!(
+                "FreeSurfaceScan=\"Marrone et al. 2010 umbrella where lambda_min(M) <= {}\"",
+                crate::isph::free_surface::SCAN_LAMBDA
+            )
+        } else {
+            "FreeSurfaceScan=\"off\"".to_string()
+        });
         log.line(&if opts.density_source > 0.0 {
             format!(
                 "DensitySource=\"alpha={} (Shao & Lo 2003, relaxed as Asai et al. 2012)\"",

@@ -72,6 +72,9 @@ pub(super) struct Params {
     pub(super) rl: [f32; 3],
     /// The source's Δt² ([`crate::isph::step::density_source_dt2`]), set with each assembly.
     pub(super) dens_dt2: f32,
+    /// Marrone et al.'s surface scan on (IsphOptions::surface_scan); the rest pads the row.
+    pub(super) scan: u32,
+    pub(super) _pad: [u32; 3],
 }
 
 /// `struct Pos` of the shaders: f32 offset in the cell, integer cell.
@@ -274,6 +277,8 @@ pub(super) fn make_params(
         sigma0: crate::isph::step::lattice_kernel_sum(k, ph.dp, ph.vol_fluid, ph.dim2) as f32,
         rl,
         dens_dt2: 0.0,
+        scan: o.surface_scan as u32,
+        _pad: [0; 3],
     }
 }
 

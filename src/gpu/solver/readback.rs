@@ -101,6 +101,7 @@ impl GpuIsph {
             a_visc: f.iter().map(|o| v3(&o.av)).collect(),
             grad_sum: f.iter().map(|o| v3(&o.sg)).collect(),
             tau: f.iter().map(|o| o.l1[3] as f64).collect(),
+            scanned_surface: f.iter().map(|o| o.av[3] != 0.0).collect(),
         })
     }
 
