@@ -6,12 +6,14 @@
 //! D = 1.6–1.7 in 2-D (the threshold is 1.5); it then gets a PPE row of its own instead of
 //! p = 0, and the one-sided pressure gradient of a particle at the edge of the fluid feeds
 //! back on it: a converging flow gives p > 0 and pushes it into the fluid, a diverging one
-//! gives p < 0 and flings it out. That is how the rolled tank and the SPHERIC Test 2
-//! continuation ran away at their corner impacts (docs/validation.md).
+//! gives p < 0 and flings it out. That is how the rolled tank ran away at its corner impact
+//! (traced step by step, docs/validation.md); the SPHERIC Test 2 continuation, which ran away
+//! at a similar run-up on its end wall, passes with the scan too.
 //!
 //! The scan: a particle whose correction matrix M (identity on a full support) has its
 //! smallest eigenvalue at or below [`SCAN_LAMBDA`] may be at the surface; it is a surface
-//! particle if the "umbrella" in the direction of its outward normal holds no neighbour.
+//! particle if the "umbrella" in the direction of its outward normal holds no neighbour (fluid
+//! or wet wall: the particles the position divergence counts).
 //! The umbrella is the 90° cone with its apex at the particle, out to √2·h, capped by the
 //! sphere of radius h around T = x_i + h·n (Marrone et al. 2010, §2.2). The scan only adds
 //! surface particles to those of the divergence test, so on a flat surface (where both
@@ -57,6 +59,11 @@ pub fn in_umbrella(r_ji: &[f64; 3], n: &[f64; 3], h: f64) -> bool {
         let t = [d[0] - a * n[0], d[1] - a * n[1], d[2] - a * n[2]];
         a.abs() + (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt() < h
     }
+}
+
+/// Whether none of the neighbours (given as `r_ji`) lies in the umbrella of normal `n`.
+pub fn umbrella_is_empty(n: &[f64; 3], h: f64, mut r_ji: impl Iterator<Item = [f64; 3]>) -> bool {
+    !r_ji.any(|r| in_umbrella(&r, n, h))
 }
 
 #[cfg(test)]

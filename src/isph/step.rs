@@ -483,21 +483,21 @@ impl CpuIsph {
                     }
                 }
                 let (l, ok) = correction::invert(&m, dim2);
+                // Fluid and wet walls, the neighbours D counts (a wall standing above the water
+                // is no fluid over the surface), as r_ji within the support.
+                let matter = || {
+                    nl.of(i).iter().filter_map(|&j| {
+                        let j = j as usize;
+                        let rji = per.rij(&pos[j], &pos[i]);
+                        let counts = j != i && (j >= nb || this.bsweep.active[j]);
+                        (counts && dot(&rji, &rji) < k.support2).then_some(rji)
+                    })
+                };
                 let surface = scan
                     && d > fs_thr
                     && free_surface::lambda_min(&m, dim2) <= free_surface::SCAN_LAMBDA
-                    && free_surface::outward_normal(&l, &sg, dim2).is_some_and(|nrm| {
-                        !nl.of(i).iter().any(|&j| {
-                            let j = j as usize;
-                            // Fluid and wet walls, the neighbours D counts: a wall standing
-                            // above the water is no fluid over the surface.
-                            if j == i || (j < nb && !this.bsweep.active[j]) {
-                                return false;
-                            }
-                            let rji = per.rij(&pos[j], &pos[i]);
-                            dot(&rji, &rji) < k.support2 && free_surface::in_umbrella(&rji, &nrm, h)
-                        })
-                    });
+                    && free_surface::outward_normal(&l, &sg, dim2)
+                        .is_some_and(|nrm| free_surface::umbrella_is_empty(&nrm, h, matter()));
                 // Schwaiger (2008) normalisation: τ = −(1/d) Σ_c 1/(Σ_j V_j F_ij r_c²).
                 let axes: &[usize] = if dim2 { &[0, 2] } else { &[0, 1, 2] };
                 let tau = -axes
