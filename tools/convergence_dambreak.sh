@@ -7,6 +7,8 @@
 # between neighbouring resolutions over the output times, the observed order and the
 # Richardson estimate of the finest run's error, plus each run's error against Koshizuka & Oka.
 # Usage: tools/convergence_dambreak.sh [tmax=0.75] [nu=3.124252e-3] [out=convergence_out]
+# Env: DPS (three spacings, coarsest first; default "0.04 0.02 0.01"), VISCS ("case fixed").
+# Finished runs (a `done` marker) are reused, so DPS="0.02 0.01 0.005" adds one resolution.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 TMAX=${1:-0.75}
@@ -18,9 +20,9 @@ cargo build --release
 BIN=$PWD/target/release/isph
 mkdir -p "$OUT"
 echo "machine: $(nproc) cores, $(sed -n 's/^model name[[:space:]]*: *//p' /proc/cpuinfo | head -1), $(date -u '+%F %H:%M UTC'), load $(cut -d' ' -f1-3 /proc/loadavg)"
-for visc in case fixed; do
+for visc in ${VISCS:-case fixed}; do
   dirs=()
-  for dp in 0.04 0.02 0.01; do
+  for dp in ${DPS:-0.04 0.02 0.01}; do
     d="$OUT/${visc}_dp$dp"
     dirs+=("$d/data")
     if [ ! -f "$d/done" ]; then
