@@ -7,7 +7,6 @@
 //           c_ij = −V_j τ_i F̃_ij dp²,  F̃ = F′r²/(r²+η²) [+ (L_i ∇W_ij)·S_i, Schwaiger],
 //           (∇·u*)_i = Σ_j V_j (u*_j − u*_i)·(L_i ∇W_ij)
 //           [− (ρ0 dp²/2) α (1 − σ_i/σ0)/Δt², σ_i = Σ_j V_j W_ij: -isph_densrc]
-struct FluidOut { l0: vec4<f32>, l1: vec4<f32>, sg: vec4<f32>, av: vec4<f32> };
 @group(0) @binding(1) var<storage, read> pos_s: array<Pos>;
 @group(0) @binding(2) var<storage, read> ustar: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read> bsw: array<vec4<f32>>;
@@ -56,7 +55,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         return;
     }
     let fi = fsw[i];
-    if (P.enclosed == 0u && (fi.l1.z <= P.fs_thr || fi.av.w != 0.0)) {
+    if (is_surface(fi)) {
         for (var k = a; k < e; k++) { vals_set(k, 0.0); }
         vals_set(e, 1.0);
         rhs[i] = 0.0;

@@ -27,6 +27,17 @@ struct Params {
 
 struct Pos { o: vec3<f32>, _p: f32, c: vec3<i32>, _q: i32 };
 
+// The fluid sweep's output per particle (shaders/fluid_sweep.wgsl says what each lane holds):
+// L_i in l0 and l1.xy, D_i in l1.z, τ_i in l1.w, S_i and the corrected flag in sg, a_visc and
+// the surface-scan flag in av.
+struct FluidOut { l0: vec4<f32>, l1: vec4<f32>, sg: vec4<f32>, av: vec4<f32> };
+
+// A Dirichlet (p = 0) particle: D_i ≤ FS or found by the umbrella scan, never in an enclosed
+// flow (CpuIsph::is_free_surface).
+fn is_surface(f: FluidOut) -> bool {
+    return P.enclosed == 0u && (f.l1.z <= P.fs_thr || f.av.w != 0.0);
+}
+
 // A wall particle's prescribed velocity and its unit normal towards the fluid (static).
 struct Wall { v: vec4<f32>, n: vec4<f32> };
 

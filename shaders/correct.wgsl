@@ -5,7 +5,6 @@
 // component towards the nearest wall particle within dp (its static normal, its velocity).
 // And the step statistics (atomics on f32 bit patterns: for x ≥ 0 the u32 order is the f32
 // order, NaN sorts above +inf): max |u|², max |Δu|², free-surface and uncorrected counts.
-struct FluidOut { l0: vec4<f32>, l1: vec4<f32>, sg: vec4<f32>, av: vec4<f32> };
 @group(0) @binding(1) var<storage, read> pos_s: array<Pos>;
 @group(0) @binding(2) var<storage, read> ustar: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read> fsw: array<FluidOut>;
@@ -69,7 +68,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         pos[i] = wrap(renorm(q));
         vel[i] = vec4<f32>(u, 0.0);
         let du = u - un;
-        let surface = P.enclosed == 0u && (fi.l1.z <= P.fs_thr || fi.av.w != 0.0);
+        let surface = is_surface(fi);
         st = vec4<u32>(bits(dot(u, u)), bits(dot(du, du)),
                        select(0u, 1u, surface), select(1u, 0u, fi.sg.w != 0.0));
     }

@@ -8,7 +8,6 @@
 @group(0) @binding(4) var<storage, read_write> interior: array<u32>;
 @group(0) @binding(5) var<storage, read_write> count: array<atomic<u32>>;
 
-struct FluidOut { l0: vec4<f32>, l1: vec4<f32>, sg: vec4<f32>, av: vec4<f32> };
 
 @compute @workgroup_size(256)
 fn census(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
@@ -17,7 +16,7 @@ fn census(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: v
     if (i >= P.n) { return; }
     if (i < P.nb) { interior[i] = 0u; return; }
     let fi = fsw[i];
-    if (P.enclosed == 0u && (fi.l1.z <= P.fs_thr || fi.av.w != 0.0)) { atomicAdd(&count[0], 1u); }
+    if (is_surface(fi)) { atomicAdd(&count[0], 1u); }
     var ok = fi.sg.w != 0.0;
     let e = row_start[i + 1u] - 1u;   // last entry is the diagonal
     for (var k = row_start[i]; k < e && ok; k++) {

@@ -10,7 +10,6 @@
 //           neighbour in the umbrella of the outward normal −L_i S_i
 // Walls see the boundary sweep's velocity; only wet walls count in D_i (the wet-wall
 // indicator), walls without fluid in reach (s_b = 0) only in the viscous term.
-struct FluidOut { l0: vec4<f32>, l1: vec4<f32>, sg: vec4<f32>, av: vec4<f32> };
 
 @group(0) @binding(1) var<storage, read> pos_s: array<Pos>;
 @group(0) @binding(2) var<storage, read> vel: array<vec4<f32>>;

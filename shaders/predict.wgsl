@@ -1,6 +1,5 @@
 // Predictor (spec §4.4): u* = uⁿ + Δt a_visc for the fluid; walls carry the velocity the fluid
 // sees (boundary sweep). Gravity enters in the corrector.
-struct FluidOut { l0: vec4<f32>, l1: vec4<f32>, sg: vec4<f32>, av: vec4<f32> };
 @group(0) @binding(1) var<storage, read> vel: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read> bsw: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read> fsw: array<FluidOut>;

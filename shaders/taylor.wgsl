@@ -13,7 +13,6 @@
 @group(0) @binding(7) var<storage, read> cols: chunked<u32>;
 @group(0) @binding(8) var<storage, read_write> out: array<vec4<f32>>;
 
-struct FluidOut { l0: vec4<f32>, l1: vec4<f32>, sg: vec4<f32>, av: vec4<f32> };
 
 @compute @workgroup_size(256)
 fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
