@@ -962,10 +962,21 @@ fn gpu_stage_parity_density_source() {
     eprintln!("{name}: the source is up to {share:.3} of max|b|");
     // Measured 0.106 (max|b| is a wall row's hydrostatic term): 1e4 × the RHS bound of `check`.
     assert!(share > 0.01, "the source does not show in the RHS: {share}");
-    // Built from the unsqueezed tank, as the CPU solver was: the wave speed of the time-step
-    // rule (and so the source's Δt², `step::density_source_dt2`) comes from the particles a
-    // solver starts with.
-    let unsqueezed = CpuIsph::from_case(&case, cpu.opts.clone()).0;
+    squeezed_parity(dev, name, &case, &mut cpu, |_, _| {});
+}
+
+/// Steps `cpu` (built from `case` and then squeezed) beside a GPU solver built from the
+/// unsqueezed case, as the CPU solver was: the wave speed of the time-step rule (and so the
+/// density source's Δt², `step::density_source_dt2`) comes from the particles a solver starts
+/// with. Every stage is checked by [`check`] at steps 0 and 5, after `each(k, diffs)`.
+fn squeezed_parity(
+    dev: GpuDevice,
+    name: &str,
+    case: &Case,
+    cpu: &mut CpuIsph,
+    each: impl Fn(usize, &Diffs),
+) {
+    let unsqueezed = CpuIsph::from_case(case, cpu.opts.clone()).0;
     let mut gpu = GpuIsph::new(
         dev,
         cpu.kernel,
@@ -977,7 +988,8 @@ fn gpu_stage_parity_density_source() {
     for k in 0..6 {
         let dt = cpu.next_dt();
         if k == 0 || k == 5 {
-            let df = step_both(&mut cpu, &mut gpu, dt);
+            let df = step_both(cpu, &mut gpu, dt);
+            each(k, &df);
             check(&df, &format!("{name} step {k}"));
         } else {
             cpu.step(dt).expect("cpu step");
@@ -998,29 +1010,13 @@ fn gpu_stage_parity_surface_scan() {
     let case = dambreak_2d(0.4, 0.1, 0.2, 0.3, 0.01);
     let mut o = IsphOptions::defaults(2);
     o.reorder_every = 0;
-    let unsqueezed = CpuIsph::from_case(&case, o.clone()).0;
     let mut cpu = CpuIsph::from_case(&case, o).0;
     crate::isph::tests::squeeze_towards_floor(&mut cpu, case.dp, 0.25);
-    let mut gpu = GpuIsph::new(
-        dev,
-        cpu.kernel,
-        cpu.opts.clone(),
-        cpu.phys.clone(),
-        &unsqueezed.p,
-    )
-    .expect("GPU solver");
-    for k in 0..6 {
-        let dt = cpu.next_dt();
-        if k == 0 || k == 5 {
-            let df = step_both(&mut cpu, &mut gpu, dt);
-            eprintln!(
-                "{name} step {k}: {} particles found by the scan",
-                df.scanned
-            );
-            assert!(df.scanned >= 8, "step {k}: the scan had nothing to find");
-            check(&df, &format!("{name} step {k}"));
-        } else {
-            cpu.step(dt).expect("cpu step");
-        }
-    }
+    squeezed_parity(dev, name, &case, &mut cpu, |k, df| {
+        eprintln!(
+            "{name} step {k}: {} particles found by the scan",
+            df.scanned
+        );
+        assert!(df.scanned >= 8, "step {k}: the scan had nothing to find");
+    });
 }

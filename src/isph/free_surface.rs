@@ -22,7 +22,7 @@
 use super::correction::{self, Sym3};
 
 /// Marrone et al.'s upper bound on λ_min(M) for a particle to be scanned (a full support
-/// has λ = 1; the first row under a flat surface about 0.5).
+/// has λ = 1).
 pub const SCAN_LAMBDA: f64 = 0.75;
 
 /// Smallest eigenvalue of M (the x–z block in 2-D).
