@@ -171,16 +171,41 @@ fn solve3(mut m: [[f64; 3]; 3], mut b: [f64; 3]) -> [f64; 3] {
 /// order are checked: the wrong tilt sense would give the opposite sign).
 #[test]
 fn wcsph_moves_the_tank_kinematically() {
+    wcsph_tilt(1);
+}
+
+/// The same with mDBC (`-mdbc`): the generated dummy layers follow the tank, and so do the
+/// wall normals the ghost nodes are mirrored along (the floor's turns by the tilt).
+#[test]
+fn wcsph_mdbc_moves_the_tank_and_its_normals() {
+    wcsph_tilt(2);
+}
+
+fn wcsph_tilt(boundary: u32) {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let def = root.join("examples_dsph/04_Sloshing/CaseSloshingTilt2D_Def.xml");
-    let out = std::env::temp_dir().join(format!("isph_sloshing2d_wc_{}", std::process::id()));
+    let out = std::env::temp_dir().join(format!(
+        "isph_sloshing2d_wc{boundary}_{}",
+        std::process::id()
+    ));
     let _ = std::fs::remove_dir_all(&out);
     let (path, _) = isph::cli::gencase::generate_case(&def, None, &out).expect("gencase");
-    let case = Case::load(&path).expect("load");
+    let mut case = Case::load(&path).expect("load");
+    case.params.boundary = boundary;
     let motion = case.params.motion.clone().unwrap();
     let mut s =
         isph::wcsph::CpuWcsph::from_case(&case, isph::wcsph::options_for(&case)).expect("wcsph");
     let nb = s.p.n_bound;
+    let ncb = s.p.n_case_bound;
+    assert_eq!(
+        boundary == 2,
+        nb > ncb,
+        "mDBC completes the one-layer walls"
+    );
+    let start: Vec<[f64; 3]> = s.p.pos[..nb].to_vec();
+    let floor = (0..ncb)
+        .find(|&i| (case.pos[i][0] - 0.2).abs() < 1e-6 && case.pos[i][2].abs() < 1e-6)
+        .expect("a floor particle at x = 0.2");
     let nf = s.p.n_fluid();
     let x0: f64 = s.p.pos[nb..].iter().map(|r| r[0]).sum::<f64>() / nf as f64;
     while s.time < 0.6 {
@@ -188,11 +213,9 @@ fn wcsph_moves_the_tank_kinematically() {
         s.step(dt).expect("step");
     }
     let m = motion.transform(0, s.time);
-    for i in 0..nb {
-        let want = m.apply(&case.pos[i]);
-        let d = (0..3)
-            .map(|a| (s.p.pos[i][a] - want[a]).abs())
-            .fold(0.0, f64::max);
+    for (i, (r, r0)) in s.p.pos.iter().zip(&start).enumerate() {
+        let want = m.apply(r0);
+        let d = (0..3).map(|a| (r[a] - want[a]).abs()).fold(0.0, f64::max);
         assert!(d < 1e-9, "tank particle {i} is {d:.2e} m off its motion");
     }
     assert_eq!(s.p.n_fluid(), nf);
@@ -204,5 +227,51 @@ fn wcsph_moves_the_tank_kinematically() {
         1e3 * xc
     );
     assert!(xc < -1e-3 && xc > -30e-3, "centroid shift {xc}");
+    if boundary == 2 {
+        let want = m.rotate(&[0.0, 0.0, 1.0]);
+        let got = s.p.wall_normal[floor];
+        let d = (0..3).map(|a| (got[a] - want[a]).abs()).fold(0.0, f64::max);
+        assert!(d < 1e-9, "floor normal {got:?}, the tank's {want:?}");
+    }
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// `isph run -wcsph -mdbc` end to end on the one-layer tank: Run.out names mDBC, its inferred
+/// normals and the dummy layers it added; the Part files hold the case's particles only; the
+/// no-slip variant is refused by name.
+#[test]
+fn wcsph_mdbc_run_logs_its_walls_and_writes_the_case_particles() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let def = root.join("examples_dsph/04_Sloshing/CaseSloshingTilt2D_Def.xml");
+    let dir = std::env::temp_dir().join(format!("isph_sloshing2d_mdbc_run_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (path, _) = isph::cli::gencase::generate_case(&def, None, &dir).expect("gencase");
+    let np = Case::load(&path).expect("load").pos.len();
+    let mut cfg = isph::run::RunConfig::new(&path, &dir.join("out"));
+    cfg.quiet = true;
+    cfg.progress = false;
+    cfg.nsteps = Some(3);
+    cfg.wcsph = true;
+    cfg.wcsph_overrides.boundary = Some((2, 1));
+    isph::run::run(&cfg).expect("run");
+    let log = std::fs::read_to_string(dir.join("out/Run.out")).expect("Run.out");
+    assert!(log.contains("Boundary=\"mDBC\""), "{log}");
+    assert!(log.contains("mDBC-Normals=\"inferred"), "{log}");
+    let dummies: usize = log
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("mDBC-WallDummies="))
+        .and_then(|v| v.split_whitespace().next())
+        .map(|v| v.replace(',', "").parse().expect("a count"))
+        .expect("mDBC-WallDummies in Run.out");
+    assert!(dummies > 0, "a one-layer tank needs dummy layers");
+    let (_, parts) = isph::io::read_part(&dir.join("out/data/Part_0000.bi4")).unwrap();
+    assert_eq!(
+        parts.idp.len(),
+        np,
+        "Part files hold the case's particles only"
+    );
+    cfg.wcsph_overrides.boundary = Some((2, 2));
+    let err = isph::run::run(&cfg).expect_err("no-slip mDBC is not supported");
+    assert!(err.to_string().contains("SlipMode=2"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -12,6 +12,7 @@
 # which moves by theta (z - z_axis) = 1.7 mm at the probes' height, never reaches it.
 # Usage: [IMG=docs/img/rolling_tank_linear] [POST_ONLY=1] tools/rolling_tank_linear.sh [dp=0.01]
 #        [tmax=5] [modes="isph wcsph"] [extra run options...]
+#        (modes: isph, wcsph (DBC walls, as the case), wcsph_mdbc (-wcsph -mdbc))
 # POST_ONLY=1 skips the runs and post-processes the Part files already in the output folder.
 # Output in target/rolling_tank_linear/dp<dp>: <mode>/Run.out, <mode>/P_Press.csv,
 # <mode>/errors.txt, <mode>/theory.csv, <mode>/press.png (pressures), <mode>/press_dyn.png (each minus its mean), summary.txt.
@@ -37,6 +38,7 @@ echo "dp = $dp: $np; $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p')" > 
 for m in $modes; do
   flag=""
   [ "$m" = wcsph ] && flag="-wcsph"
+  [ "$m" = wcsph_mdbc ] && flag="-wcsph -mdbc"
   if [ "$POST_ONLY" = 1 ]; then
     # Post-process the Part files of an earlier run (its wall time and loads as recorded).
     [ -d "$out/$m/data" ] || { echo "POST_ONLY: no run in $out/$m" >&2; exit 1; }

@@ -17,8 +17,8 @@ DualSPHysics options understood:
   -cpu -gpu[:id] -ompthreads:<n> -tmax:<t> -tout:<t> -cfl:<c> -nsteps:<n>
   -partbegin:<begin>[:<first>] <dir>   restart from <dir>/Part_<begin>.bi4
   -sv:<formats> -svres[:0/1] -svtimers -nortimes ...  accepted (binx output is always written)
-  WCSPH formulation options (-dbc -mdbc -verlet -symplectic -ddt ... -shifting ...) are
-  accepted with a warning: the projection method replaces them.
+  WCSPH formulation options (-dbc -mdbc -verlet -symplectic -ddt ... -shifting ...) apply
+  to -wcsph runs; ISPH accepts them with a warning: the projection method replaces them.
 ISPH options (ours):
   -isph_fs:<D>          free-surface threshold on the position divergence (2-D 1.5, 3-D 2.4)
   -isph_shift:none|lind[:A]|cs[:C]   shifting form (default lind:2)
@@ -45,10 +45,6 @@ const WITH_VALUE: &[&str] = &["name", "dirout", "dirdataout", "runname", "partbe
 
 /// WCSPH formulation switches: accepted for drop-in scripts, meaningless for ISPH.
 const WCSPH_ONLY: &[&str] = &[
-    "dbc",
-    "mdbc",
-    "mdbc_noslip",
-    "mdbc_freeslip",
     "viscolamsps",
     "ddtramp",
     "cellmode",
@@ -193,6 +189,10 @@ fn wcsph_option(o: &Opt, w: &mut crate::wcsph::setup::WcsphOverrides) -> Result<
                 }
             }
         }
+        "dbc" => w.boundary = Some((1, 1)),
+        "mdbc" => w.boundary = Some((2, 1)),
+        "mdbc_noslip" => w.boundary = Some((2, 2)),
+        "mdbc_freeslip" => w.boundary = Some((2, 3)),
         "wendland" => w.kernel = Some(KernelKind::Wendland),
         "cubic" => w.kernel = Some(KernelKind::Cubic),
         _ => {
@@ -352,7 +352,8 @@ pub fn parse(argv: &[String]) -> Result<Parsed, String> {
                         }
                     })
             }
-            "ddt" | "ddtvalue" | "shifting" | "symplectic" | "verlet" | "wendland" | "cubic" => {
+            "ddt" | "ddtvalue" | "shifting" | "symplectic" | "verlet" | "wendland" | "cubic"
+            | "dbc" | "mdbc" | "mdbc_noslip" | "mdbc_freeslip" => {
                 wcsph_option(&o, &mut cfg.wcsph_overrides)?
             }
             k if WCSPH_ONLY.contains(&k) => eprintln!(
@@ -455,6 +456,18 @@ mod tests {
             (p.density_dt, p.density_dt_value, p.step_algorithm),
             (3, 0.05, 2)
         );
+        for (opt, want) in [
+            ("-dbc", (1, 1)),
+            ("-mdbc", (2, 1)),
+            ("-mdbc_noslip", (2, 2)),
+            ("-mdbc_freeslip", (2, 3)),
+        ] {
+            let o = w(&["c", "-wcsph", opt]);
+            assert_eq!(o.boundary, Some(want), "{opt}");
+            let mut p = crate::case::RunParameters::default();
+            o.apply(&mut p);
+            assert_eq!((p.boundary, p.slip_mode), want, "{opt}");
+        }
         for bad in [
             "-ddt:4",
             "-shifting:fulladv",

@@ -312,6 +312,16 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
         let o = crate::wcsph::options_for(&case);
         scheme_lines = crate::wcsph::setup::log_lines(&case, &o);
         let s = crate::wcsph::CpuWcsph::from_case(&case, o).map_err(RunError::Unsupported)?;
+        if let Some(m) = &s.mdbc {
+            scheme_lines.push(format!(
+                "  mDBC-WallDummies={} (completing the kernel support behind the walls)",
+                thousands((s.p.n_bound - s.p.n_case_bound) as u64)
+            ));
+            scheme_lines.push(format!(
+                "  mDBC-CorrectedParticles={}",
+                thousands(m.n_corrected() as u64)
+            ));
+        }
         if matches!(cfg.device, DeviceChoice::Gpu(_)) {
             let msg = "-wcsph runs on the CPU only: ignoring -gpu";
             eprintln!("*** WARNING: {msg}.");

@@ -7,7 +7,8 @@
 //! dρ_i/dt = ρ_i Σ_j (m_j/ρ_j) v_ij·∇_i W_ij + D_i
 //! ```
 //!
-//! Boundary particles (DBC, Crespo et al. 2007) only evolve their density, from their fluid
+//! Boundary particles (DBC, Crespo et al. 2007; with mDBC the density is overwritten before the
+//! sweep, [`super::mdbc`]) only evolve their density, from their fluid
 //! neighbours; fluid particles see every neighbour. Gravity is added by the integrators.
 
 use rayon::prelude::*;

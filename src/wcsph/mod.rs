@@ -8,6 +8,7 @@
 //! * [`verlet`], [`symplectic`] — DualSPHysics's time integrators
 //! * [`dualsphysics_dt`] — the variable time step (Monaghan & Kos 1999)
 //! * [`interaction`] — the momentum/continuity sweep with DBC walls (Crespo et al. 2007)
+//! * [`mdbc`] — the modified DBC wall densities (English et al. 2022)
 //!
 //! Formulation as in Domínguez et al. (2022), "DualSPHysics: from fluid dynamics to
 //! multiphysics problems", Comp. Part. Mech. 9, 867–895.
@@ -18,6 +19,7 @@ pub mod dualsphysics_shifting;
 pub mod fourtakas_ddt;
 pub mod interaction;
 pub mod lo_shao_laminar_viscosity;
+pub mod mdbc;
 pub mod monaghan_artificial_viscosity;
 pub mod setup;
 pub mod step;

@@ -7,6 +7,7 @@ use crate::sph::state::Particles;
 use super::dualsphysics_shifting::{ShiftMode, Shifting};
 use super::fourtakas_ddt::DensityDiffusion;
 use super::interaction::WcsphViscosity;
+use super::mdbc::{self, Mdbc};
 use super::step::{CpuWcsph, TimeStepping, WcsphOptions, WcsphPhysics};
 
 /// DualSPHysics's formulation options of the command line that the WCSPH mode honours
@@ -22,6 +23,9 @@ pub struct WcsphOverrides {
     pub step_algorithm: Option<u32>,
     pub verlet_steps: Option<u32>,
     pub kernel: Option<crate::sph::kernel::KernelKind>,
+    /// `-dbc` (Boundary 1), `-mdbc` (2 with SlipMode 1), `-mdbc_noslip` / `-mdbc_freeslip`
+    /// (2 with SlipMode 2 / 3): (Boundary, SlipMode).
+    pub boundary: Option<(u32, u32)>,
     /// The options as given, for the warning when ISPH runs.
     pub given: Vec<String>,
 }
@@ -45,6 +49,10 @@ impl WcsphOverrides {
         }
         if let Some(k) = self.kernel {
             p.kernel = k;
+        }
+        if let Some((b, slip)) = self.boundary {
+            p.boundary = b;
+            p.slip_mode = slip;
         }
     }
 }
@@ -99,11 +107,20 @@ pub fn check_supported(case: &Case) -> Result<(), String> {
                 .into(),
         );
     }
-    if case.params.boundary != 1 {
-        return Err(format!(
-            "Boundary={} (mDBC) is not supported by the WCSPH mode yet; only DBC (Boundary=1)",
-            case.params.boundary
-        ));
+    match (case.params.boundary, case.params.slip_mode) {
+        (1, _) | (2, 1) => {}
+        (2, s) => {
+            return Err(format!(
+                "SlipMode={s} ({}) is not supported by the WCSPH mode's mDBC yet; only \
+                 SlipMode=1 (the wall velocity, DualSPHysics's \"DBC vel=0\")",
+                if s == 2 { "no-slip" } else { "free-slip" }
+            ))
+        }
+        (b, _) => {
+            return Err(format!(
+                "Boundary={b} is not a DualSPHysics boundary method (1 DBC, 2 mDBC)"
+            ))
+        }
     }
     if !(case.b > 0.0 && case.gamma > 0.0 && case.rhop0 > 0.0 && case.h > 0.0) {
         return Err(format!(
@@ -142,21 +159,54 @@ pub fn physics(case: &Case) -> WcsphPhysics {
 }
 
 impl CpuWcsph {
-    /// Builds the solver for `case` (DBC: no generated dummies; the case density is the
-    /// initial density).
+    /// Builds the solver for `case`; the case density is the initial density. DBC runs on the
+    /// case's own wall layers, as DualSPHysics does. mDBC adds the dummy layers of the wall
+    /// completion behind walls drawn too thin for the kernel (module doc of [`mdbc`]) and
+    /// takes the normals from the case, or infers them.
     pub fn from_case(case: &Case, opts: WcsphOptions) -> Result<CpuWcsph, String> {
         check_supported(case)?;
         let kernel = Kernel::new(case.params.kernel, case.h, case.dim());
-        // DBC: the case's own wall layers, no generated dummies.
-        let no_layers = crate::sph::wall_layers::WallLayers {
-            dummies: Vec::new(),
-            normals: vec![[0.0; 3]; case.n_bound()],
+        let nb = case.n_bound();
+        let mdbc = case.params.boundary == 2;
+        let layers = if mdbc {
+            crate::sph::wall_layers::generate(&case.pos, nb, case.dp, kernel.support, case.data2d)
+        } else {
+            crate::sph::wall_layers::WallLayers {
+                dummies: Vec::new(),
+                normals: vec![[0.0; 3]; nb],
+            }
         };
-        let p = Particles::from_case(case, &no_layers);
-        let rho: Vec<f64> = case.rhop.iter().map(|&r| r as f64).collect();
+        let mut p = Particles::from_case(case, &layers);
+        // Case order is [boundary | fluid]; the state puts the dummies (at ρ0) in between.
+        let rho: Vec<f64> = case.rhop[..nb]
+            .iter()
+            .map(|&r| r as f64)
+            .chain(std::iter::repeat_n(case.rhop0, layers.dummies.len()))
+            .chain(case.rhop[nb..].iter().map(|&r| r as f64))
+            .collect();
+        let wall = mdbc.then(|| {
+            let off = mdbc::offsets(
+                &p,
+                &layers,
+                case.bound_normals.as_deref(),
+                case.dp,
+                kernel.support,
+                case.data2d,
+            );
+            let source = if case.bound_normals.is_some() {
+                mdbc::NormalSource::Case
+            } else {
+                mdbc::NormalSource::Inferred
+            };
+            Mdbc::new(&off, &mut p, source)
+        });
+        // After the normals are set: the motion turns them with the body.
         let motion = crate::motion::MovingBoundary::new(case, &p);
         let mut s = CpuWcsph::new(kernel, opts, physics(case), p, rho);
         s.motion = motion;
+        if let Some(m) = wall {
+            s.set_mdbc(m);
+        }
         Ok(s)
     }
 }
@@ -170,7 +220,19 @@ pub fn log_lines(case: &Case, opts: &WcsphOptions) -> Vec<String> {
         }
         TimeStepping::Symplectic => "StepAlgorithm=\"Symplectic\"".to_string(),
     }];
-    l.push("Boundary=\"DBC\"".into());
+    if case.params.boundary == 2 {
+        l.push("Boundary=\"mDBC\"\n  SlipMode=\"DBC vel=0\"".into());
+        l.push(
+            if case.bound_normals.is_some() {
+                "  mDBC-Normals=\"from the case (BoundNor)\""
+            } else {
+                "  mDBC-Normals=\"inferred from the wall lattice (the case has no BoundNor)\""
+            }
+            .into(),
+        );
+    } else {
+        l.push("Boundary=\"DBC\"".into());
+    }
     l.push(format!("Kernel=\"{:?}\"", case.params.kernel));
     l.push(match opts.viscosity {
         WcsphViscosity::Artificial { alpha } => {

@@ -22,6 +22,7 @@ use super::dualsphysics_dt::{dt_clamped, DtInputs};
 use super::dualsphysics_shifting::{self as shifting, Shifting};
 use super::fourtakas_ddt::DensityDiffusion;
 use super::interaction::{self, SweepConstants, SweepMaxima, WcsphViscosity};
+use super::mdbc::Mdbc;
 use super::symplectic::SymplecticState;
 use super::tait_eos::TaitEos;
 use super::verlet::VerletState;
@@ -71,7 +72,8 @@ pub struct WcsphPhysics {
     pub domain_max: [f64; 3],
 }
 
-/// The CPU WCSPH solver: particle state (DBC: no dummies), density, and cached forces.
+/// The CPU WCSPH solver: particle state (DBC: the case's walls only; mDBC: with the generated
+/// dummy layers), density, and cached forces.
 pub struct CpuWcsph {
     pub kernel: Kernel,
     pub opts: WcsphOptions,
@@ -90,11 +92,15 @@ pub struct CpuWcsph {
     pub n_out_pos: u64,
     /// Moving blocks, moved kinematically as in DualSPHysics (`None` when nothing moves).
     pub motion: Option<crate::motion::MovingBoundary>,
+    /// `Boundary=2`: the wall densities from the ghost nodes (`None`: DBC).
+    pub mdbc: Option<Mdbc>,
     consts: SweepConstants,
     verlet: VerletState,
     sym: SymplecticState,
     sym_dt: f64,
     nl: NeighbourList,
+    /// The cells the neighbour list was built from (mDBC searches its ghost nodes in them).
+    grid: Option<CellGrid>,
     /// Positions at the last neighbour-list build (the list holds pairs within support + skin,
     /// so it stays complete until some particle has moved skin/2).
     nl_pos: Vec<[f64; 3]>,
@@ -145,6 +151,8 @@ impl CpuWcsph {
         };
         let mut s = CpuWcsph {
             motion: None,
+            mdbc: None,
+            grid: None,
             verlet: VerletState::new(&p.vel, &rho, steps),
             sym: SymplecticState::default(),
             sym_dt: opts.dt_ini,
@@ -170,8 +178,15 @@ impl CpuWcsph {
             zero_div: Vec::new(),
             shift_conc: Vec::new(),
         };
-        s.interact();
+        s.interact(true);
         s
+    }
+
+    /// Switches the walls to mDBC and recomputes the forces of the current state with the
+    /// corrected wall densities.
+    pub fn set_mdbc(&mut self, m: Mdbc) {
+        self.mdbc = Some(m);
+        self.interact(true);
     }
 
     /// Reference speed of sound Cs0.
@@ -232,17 +247,30 @@ impl CpuWcsph {
         }
     }
 
-    /// EOS, neighbour list and force sweep at the current positions; returns the seconds
-    /// spent on (neighbours, sweep).
-    fn interact(&mut self) -> (f64, f64) {
+    /// Neighbour list, mDBC wall densities (when `with_mdbc`: DualSPHysics skips them in the
+    /// Symplectic corrector), EOS and force sweep at the current positions; returns the
+    /// seconds spent on (neighbours and mDBC, sweep).
+    fn interact(&mut self, with_mdbc: bool) -> (f64, f64) {
         let t0 = Instant::now();
+        self.update_neighbours();
+        if let (true, Some(m), Some(grid)) = (with_mdbc, &self.mdbc, &self.grid) {
+            m.correct(
+                &self.kernel,
+                self.phys.dim2,
+                &self.p.pos,
+                &self.p.wall_normal,
+                &mut self.rho,
+                self.phys.mass_fluid,
+                self.phys.rho0,
+                grid,
+            );
+        }
         let eos = self.eos;
         self.p
             .press
             .par_iter_mut()
             .zip(self.rho.par_iter())
             .for_each(|(p, &r)| *p = eos.pressure(r));
-        self.update_neighbours();
         let t1 = Instant::now();
         self.maxima = interaction::sweep(
             &self.kernel,
@@ -302,6 +330,7 @@ impl CpuWcsph {
             let rad = self.kernel.support + self.skin();
             let grid = CellGrid::build(&self.p.pos, rad, self.phys.dim2);
             self.nl = grid.neighbours(&self.p.pos, rad);
+            self.grid = Some(grid);
             self.nl_pos.clone_from(&self.p.pos);
             self.nl_valid = true;
         }
@@ -364,7 +393,7 @@ impl CpuWcsph {
                     &self.ar,
                 );
                 self.move_boundaries(self.time, self.time + 0.5 * dt);
-                let ti = self.interact();
+                let ti = self.interact(false);
                 add(&mut times, ti);
                 let shift = self.shift_for(dt);
                 let dt_c = dt_clamped(&self.dt_inputs(), self.opts.dt_min, 0.0).0;
@@ -388,7 +417,7 @@ impl CpuWcsph {
         let t_mid_interaction = times.neighbours + times.sweeps;
         rep.excluded = self.exclude()?;
         let t2 = Instant::now();
-        let ti = self.interact();
+        let ti = self.interact(true);
         add(&mut times, ti);
         rep.max_speed = self.vel_max;
         rep.max_accel = self.maxima.ace_max;

@@ -56,19 +56,32 @@ fn solver(case: &Case) -> CpuWcsph {
 /// moves −0.07 dp (DBC gap), required within dp/4.
 #[test]
 fn hydrostatic_column_settles_to_rho0_g_depth() {
-    hydrostatic_column(1);
+    hydrostatic_column(1, 1);
 }
 
 /// The same with the Symplectic integrator (`StepAlgorithm=2`).
 #[test]
 fn hydrostatic_column_settles_with_symplectic() {
-    hydrostatic_column(2);
+    hydrostatic_column(2, 1);
 }
 
-fn hydrostatic_column(step_algorithm: u32) {
+/// The same with mDBC walls (`Boundary=2`) and both integrators. mDBC starts the walls at
+/// the fluid's extrapolated density, so the column does not settle: the floor's wall
+/// particles must carry the hydrostatic pressure at their own depth, ρ0 g (H + dp/2)
+/// (measured +1.4 % with both integrators, required within 3 %; DBC: +30 %), the speed stay
+/// below 1 % of √(gH) (measured 0.21–0.24 %; DBC 1.6–1.7 %) and the surface within dp/20
+/// (measured −0.002 dp; DBC −0.07 dp).
+#[test]
+fn hydrostatic_column_settles_with_mdbc() {
+    hydrostatic_column(1, 2);
+    hydrostatic_column(2, 2);
+}
+
+fn hydrostatic_column(step_algorithm: u32, boundary: u32) {
     let (w, depth, dp) = (0.5, 0.5, 0.02);
     let mut case = gencase_tank_2d(w, w, depth, 0.6, dp);
     case.params.step_algorithm = step_algorithm;
+    case.params.boundary = boundary;
     let mut s = solver(&case);
     let nb = s.p.n_bound;
     let n0 = s.p.n_fluid();
@@ -83,6 +96,11 @@ fn hydrostatic_column(step_algorithm: u32) {
     let mut p_avg = vec![0.0; n_fl];
     let mut z_avg = vec![0.0; n_fl];
     let mut t_avg = 0.0;
+    // The floor's wall particles away from the corners, and their mean pressure.
+    let floor: Vec<usize> = (0..s.p.n_case_bound)
+        .filter(|&i| s.p.pos[i][2].abs() < 1e-9 && s.p.pos[i][0] > 0.1 && s.p.pos[i][0] < w - 0.1)
+        .collect();
+    let mut floor_p = 0.0;
     while s.time < 1.0 {
         let dt = s.next_dt();
         s.step(dt).expect("step");
@@ -91,9 +109,11 @@ fn hydrostatic_column(step_algorithm: u32) {
                 p_avg[k] += dt * s.p.press[nb + k];
                 z_avg[k] += dt * s.p.pos[nb + k][2];
             }
+            floor_p += dt * floor.iter().map(|&i| s.p.press[i]).sum::<f64>() / floor.len() as f64;
             t_avg += dt;
         }
     }
+    let floor_p = floor_p / t_avg;
     // Surface: the mean height of the top particle of each column plus dp/2.
     let zs = depth + 0.5 * dp;
     let (mut e2, mut n) = (0.0, 0usize);
@@ -131,8 +151,17 @@ fn hydrostatic_column(step_algorithm: u32) {
     }
     let mean_top = ztop.values().sum::<f64>() / ztop.len() as f64;
     let vol: f64 = s.rho[nb..].iter().map(|r| s.phys.mass_fluid / r).sum();
+    let z_low = (0..n_fl)
+        .map(|k| z_avg[k] / t_avg)
+        .filter(|z| *z < 1.5 * dp)
+        .fold((0.0, 0usize), |a, z| (a.0 + z, a.1 + 1));
     eprintln!(
-        "hydrostatic (StepAlgorithm {step_algorithm}): L2 = {l2:.4e} of rho0 g H, umax/sqrt(gH) = {:.3e}, top drift/dp = {:+.3}, volume change {:+.3e}",
+        "floor wall pressure {floor_p:.1} Pa (hydrostatic at the floor particles {:.1}), first fluid row at z = {:.4} dp",
+        1000.0 * g * zs,
+        z_low.0 / z_low.1.max(1) as f64 / dp
+    );
+    eprintln!(
+        "hydrostatic (StepAlgorithm {step_algorithm}, Boundary {boundary}): L2 = {l2:.4e} of rho0 g H, umax/sqrt(gH) = {:.3e}, top drift/dp = {:+.3}, volume change {:+.3e}",
         umax / vref,
         (mean_top - depth) / dp,
         vol / vol0 - 1.0
@@ -144,6 +173,18 @@ fn hydrostatic_column(step_algorithm: u32) {
         "surface drift {mean_top}"
     );
     assert!(umax < 0.05 * vref, "spurious speed {umax}");
+    if boundary == 2 {
+        let exact = 1000.0 * g * zs;
+        assert!(
+            (floor_p / exact - 1.0).abs() < 0.03,
+            "mDBC floor pressure {floor_p} against {exact}"
+        );
+        assert!(umax < 0.01 * vref, "mDBC spurious speed {umax}");
+        assert!(
+            (mean_top - depth).abs() < 0.05 * dp,
+            "mDBC surface drift {mean_top}"
+        );
+    }
 }
 
 /// Allowed |front − DualSPHysics| (see the dam-break test).
@@ -273,9 +314,15 @@ fn dualsphysics_shifting_runs_the_dam_break() {
 /// Bad input is refused with a message, not a panic.
 #[test]
 fn unsupported_cases_are_refused() {
-    let mut case = super::cases::dambreak_val2d(0.1);
-    case.params.boundary = 2;
-    assert!(CpuWcsph::from_case(&case, options_for(&case)).is_err());
+    for (boundary, slip) in [(2, 2), (2, 3), (3, 1)] {
+        let mut case = super::cases::dambreak_val2d(0.1);
+        case.params.boundary = boundary;
+        case.params.slip_mode = slip;
+        let e = CpuWcsph::from_case(&case, options_for(&case))
+            .err()
+            .unwrap_or_else(|| panic!("Boundary={boundary} SlipMode={slip} was accepted"));
+        assert!(e.contains("SlipMode=") || e.contains("Boundary="), "{e}");
+    }
     let mut case = super::cases::dambreak_val2d(0.1);
     case.b = 0.0;
     assert!(CpuWcsph::from_case(&case, options_for(&case)).is_err());

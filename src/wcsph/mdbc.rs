@@ -1,0 +1,391 @@
+//! Modified dynamic boundary conditions, mDBC (English et al. 2022, "Modified dynamic boundary
+//! conditions (mDBC) for general-purpose smoothed particle hydrodynamics (SPH): application to
+//! tank sloshing, dam break and fish pass problems", Comp. Part. Mech. 9, 1–15), DualSPHysics's
+//! `Boundary=2` with `SlipMode=1` (the wall particles keep the wall's velocity).
+//!
+//! Why: with DBC a wall particle's density grows only from its own continuity equation, so
+//! the fluid stands off the wall by about h until the wall is compressed enough to hold it up,
+//! and the wall the fluid feels lies that much further in. mDBC instead gives each wall
+//! particle the density the fluid has at the mirror point ("ghost node") of the particle across
+//! the wall surface, extrapolated back to the particle with the density gradient there:
+//!
+//! ```text
+//! x_g = x_b + 2 N_b              (N_b: from the particle to the wall surface)
+//! [ ΣV W     ΣV W (x_j−x_g)ᵀ  ] [ρ_g ]   [Σ m W ]
+//! [ ΣV ∇W    ΣV ∇W (x_j−x_g)ᵀ ] [∇ρ_g] = [Σ m ∇W]     (fluid j within the support of x_g)
+//! ρ_b = ρ_g + ∇ρ_g·(x_b − x_g)
+//! ```
+//!
+//! which is exact for a density linear in space, however little of the support holds fluid
+//! (Liu & Liu 2006's first-order correction). Where the system is near singular
+//! (|det| < 10⁻³, DualSPHysics's limit; the matrix is dimensionless) the Shepard mean
+//! Σ m W / Σ V W is used; a ghost with no fluid gives ρ0. DualSPHysics runs the correction
+//! before the force sweep of every Verlet step and of the Symplectic predictor
+//! (`MDBCCorrector` off, its default), and so do we.
+//!
+//! Normals: a case from the real GenCase with `<normals>` carries N_b (`BoundNor`), which we
+//! use as given. DualSPHysics aborts without them; we infer them instead from the wall lattice
+//! ([`offsets`]), so a case drawn for DBC runs with mDBC unchanged. The walls of such cases are
+//! often one layer thick, which leaves the support of near-wall fluid half empty: the WCSPH
+//! mode then adds the same dummy layers behind the walls as ISPH does
+//! ([`crate::sph::wall_layers`]), and they take part in mDBC like drawn wall particles.
+
+use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
+
+use crate::sph::grid::{dot, sub, CellGrid};
+use crate::sph::kernel::Kernel;
+use crate::sph::state::Particles;
+use crate::sph::wall_layers::WallLayers;
+
+/// DualSPHysics's limit on |det A| for the first-order extrapolation.
+const DETERMINANT_LIMIT: f64 = 1e-3;
+
+/// Where the wall normals of a run come from (for Run.out).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NormalSource {
+    /// `BoundNor` of Case.bi4 (GenCase's `<normals>`).
+    Case,
+    /// Inferred from the wall lattice ([`offsets`]).
+    Inferred,
+}
+
+/// The mDBC state of a run: each boundary particle's distance to the wall surface. The
+/// direction is `Particles::wall_normal`, which the boundary motion turns with the body.
+#[derive(Clone, Debug)]
+pub struct Mdbc {
+    /// |N_b| per boundary particle (case particles and dummies); 0: not corrected (deep in a
+    /// thick wall, or nothing known), such a particle keeps its DBC density.
+    dist: Vec<f64>,
+    pub source: NormalSource,
+}
+
+impl Mdbc {
+    /// Takes the offsets N_b of every boundary particle (see [`offsets`]) and stores their
+    /// directions in `p.wall_normal`, so that they turn with moving walls.
+    pub fn new(offsets: &[[f64; 3]], p: &mut Particles, source: NormalSource) -> Mdbc {
+        let mut dist = vec![0.0; p.n_bound];
+        for (b, n) in offsets.iter().enumerate().take(p.n_bound) {
+            let d = dot(n, n).sqrt();
+            if d > 0.0 {
+                dist[b] = d;
+                p.wall_normal[b] = [n[0] / d, n[1] / d, n[2] / d];
+            } else {
+                p.wall_normal[b] = [0.0; 3];
+            }
+        }
+        Mdbc { dist, source }
+    }
+
+    /// Boundary particles that get a density from their ghost node.
+    pub fn n_corrected(&self) -> usize {
+        self.dist.iter().filter(|&&d| d > 0.0).count()
+    }
+
+    /// Replaces the density of every corrected boundary particle by its ghost node's
+    /// extrapolation. `grid` must hold every particle at positions no further than half a
+    /// cell margin from `pos` (the neighbour-list grid with its skin).
+    #[allow(clippy::too_many_arguments)]
+    pub fn correct(
+        &self,
+        k: &Kernel,
+        dim2: bool,
+        pos: &[[f64; 3]],
+        normal: &[[f64; 3]],
+        rho: &mut [f64],
+        mass_fluid: f64,
+        rho0: f64,
+        grid: &CellGrid,
+    ) {
+        use rayon::prelude::*;
+        let nb = self.dist.len();
+        let (bound, fluid_rho) = rho.split_at_mut(nb);
+        let fluid_pos = &pos[nb..];
+        bound
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(64)
+            .for_each(|(b, rb)| {
+                let d = self.dist[b];
+                if d == 0.0 {
+                    return;
+                }
+                let n = normal[b];
+                let xb = pos[b];
+                let g = [
+                    xb[0] + 2.0 * d * n[0],
+                    xb[1] + 2.0 * d * n[1],
+                    xb[2] + 2.0 * d * n[2],
+                ];
+                let fluid = FluidNear {
+                    grid,
+                    nb,
+                    pos: fluid_pos,
+                    rho: fluid_rho,
+                };
+                *rb = ghost_density(k, dim2, &g, &xb, &fluid, mass_fluid, rho0);
+            });
+    }
+}
+
+/// The fluid particles around a point, from the run's cell grid (indices ≥ `nb`).
+struct FluidNear<'a> {
+    grid: &'a CellGrid,
+    nb: usize,
+    pos: &'a [[f64; 3]],
+    rho: &'a [f64],
+}
+
+impl FluidNear<'_> {
+    fn for_each(&self, p: &[f64; 3], mut f: impl FnMut(&[f64; 3], f64)) {
+        self.grid.for_each_near(p, |j| {
+            if j >= self.nb {
+                f(&self.pos[j - self.nb], self.rho[j - self.nb]);
+            }
+        });
+    }
+}
+
+/// The density mDBC gives a boundary particle at `xb` from its ghost node `g` (module doc).
+fn ghost_density(
+    k: &Kernel,
+    dim2: bool,
+    g: &[f64; 3],
+    xb: &[f64; 3],
+    fluid: &FluidNear<'_>,
+    m: f64,
+    rho0: f64,
+) -> f64 {
+    // Rows/columns: 1, then the axes in use (x, z in 2-D; x, y, z in 3-D).
+    let axes: &[usize] = if dim2 { &[0, 2] } else { &[0, 1, 2] };
+    let nd = axes.len() + 1;
+    let mut a = [[0.0f64; 4]; 4];
+    let mut rhs = [0.0f64; 4];
+    fluid.for_each(g, |xj, rhoj| {
+        let rgj = sub(g, xj);
+        let r2 = dot(&rgj, &rgj);
+        if r2 >= k.support2 {
+            return;
+        }
+        let r = r2.sqrt();
+        let w = k.w(r);
+        // ∇_g W(x_g − x_j) = F′ (x_g − x_j); F′ is finite at r = 0 for both kernels' use
+        // here only through the product, which vanishes there.
+        let fp = if r > 0.0 { k.fp(r) } else { 0.0 };
+        let v = m / rhoj;
+        let mut row = [0.0f64; 4]; // W, ∇W (axes)
+        let mut col = [0.0f64; 4]; // 1, (x_j − x_g) (axes)
+        row[0] = w;
+        col[0] = 1.0;
+        for (c, &ax) in axes.iter().enumerate() {
+            row[c + 1] = fp * rgj[ax];
+            col[c + 1] = -rgj[ax];
+        }
+        for i in 0..nd {
+            rhs[i] += m * row[i];
+            for jj in 0..nd {
+                a[i][jj] += v * row[i] * col[jj];
+            }
+        }
+    });
+    let first_order = |sol: &[f64]| -> f64 {
+        // ρ_b = ρ_g + ∇ρ·(x_b − x_g)
+        let mut r = sol[0];
+        for (c, &ax) in axes.iter().enumerate() {
+            r += sol[c + 1] * (xb[ax] - g[ax]);
+        }
+        r
+    };
+    let solved = if dim2 {
+        let am = Matrix3::from_fn(|i, j| a[i][j]);
+        if am.determinant().abs() >= DETERMINANT_LIMIT {
+            am.try_inverse()
+                .map(|inv| inv * Vector3::new(rhs[0], rhs[1], rhs[2]))
+                .map(|s| first_order(s.as_slice()))
+        } else {
+            None
+        }
+    } else {
+        let am = Matrix4::from_fn(|i, j| a[i][j]);
+        if am.determinant().abs() >= DETERMINANT_LIMIT {
+            am.try_inverse()
+                .map(|inv| inv * Vector4::new(rhs[0], rhs[1], rhs[2], rhs[3]))
+                .map(|s| first_order(s.as_slice()))
+        } else {
+            None
+        }
+    };
+    match solved {
+        Some(r) if r.is_finite() => r,
+        _ if a[0][0] > 0.0 => rhs[0] / a[0][0],
+        _ => rho0,
+    }
+}
+
+/// The offset N_b from every boundary particle of `p` (case particles, then the dummies of
+/// `layers`) to the wall surface. A case particle's surface point is its own `BoundNor` end
+/// where the case has a non-zero one; otherwise, for a wall particle next to the wet region
+/// (unit normal n from the wall completion), the face of its dp cell that n points through,
+/// x + (dp/2) n / max|n_i| (flat walls dp/2, convex corners (dp/2, dp/2): GenCase's normals
+/// of a wall drawn on the physical lines put the surface dp/2 in front of the particles).
+/// Dummies and deeper case particles take the surface point of the nearest wall particle
+/// that has one (on a flat wall, the one straight in front: the dummy's parent in the wall
+/// completion need not be), and an offset longer than the kernel support is dropped (0): GenCase's `distanceh`
+/// default, 2h, is the Wendland support, and such a particle sees no fluid anyway.
+pub fn offsets(
+    p: &Particles,
+    layers: &WallLayers,
+    case_normals: Option<&[[f64; 3]]>,
+    dp: f64,
+    support: f64,
+    dim2: bool,
+) -> Vec<[f64; 3]> {
+    let ncb = p.n_case_bound;
+    let surface = |i: usize| -> Option<[f64; 3]> {
+        let r = p.pos[i];
+        if let Some(c) = case_normals
+            .and_then(|c| c.get(i))
+            .filter(|c| dot(c, c) > 0.0)
+        {
+            return Some([r[0] + c[0], r[1] + c[1], r[2] + c[2]]);
+        }
+        let n = layers.normals.get(i)?;
+        let m = n.iter().fold(0.0f64, |a, c| a.max(c.abs()));
+        (m > 0.0).then(|| {
+            let s = 0.5 * dp / m;
+            [r[0] + s * n[0], r[1] + s * n[1], r[2] + s * n[2]]
+        })
+    };
+    let faces: Vec<Option<[f64; 3]>> = (0..ncb).map(surface).collect();
+    let face_idx: Vec<usize> = (0..ncb).filter(|&i| faces[i].is_some()).collect();
+    let face_pos: Vec<[f64; 3]> = face_idx.iter().map(|&i| p.pos[i]).collect();
+    let grid = CellGrid::build(&face_pos, support, dim2);
+    let mut out = vec![[0.0; 3]; p.n_bound];
+    for (b, o) in out.iter_mut().enumerate() {
+        let r = p.pos[b];
+        let own = if b < ncb { faces[b] } else { None };
+        let s = own.or_else(|| {
+            let mut best: Option<(f64, usize)> = None;
+            grid.for_each_near(&r, |k| {
+                let d = sub(&face_pos[k], &r);
+                let d2 = dot(&d, &d);
+                if best.is_none_or(|(b2, _)| d2 < b2) {
+                    best = Some((d2, face_idx[k]));
+                }
+            });
+            best.and_then(|(_, w)| faces[w])
+        });
+        if let Some(s) = s {
+            let v = sub(&s, &r);
+            if dot(&v, &v) <= support * support {
+                *o = v;
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::Case;
+    use crate::sph::kernel::KernelKind;
+    use crate::sph::wall_layers;
+
+    /// Fluid on the dp lattice above z = 0 with a density linear in space: the first-order
+    /// extrapolation is exact for a linear field whenever m_j = V_j ρ_j (which holds, V_j being
+    /// m/ρ_j), so a wall particle at depth dp/2 or 3dp/2 must get the field's own value to
+    /// round-off, although its ghost's support is cut by the surface. A ghost with no fluid
+    /// gives ρ0.
+    fn linear_field(dim2: bool) {
+        let dp = 0.01;
+        let h = std::f64::consts::SQRT_2 * dp;
+        let k = Kernel::new(KernelKind::Wendland, h, if dim2 { 2 } else { 3 });
+        let m = 1000.0 * if dim2 { dp * dp } else { dp * dp * dp };
+        let rho = |r: &[f64; 3]| 1000.0 * (1.0 + 0.3 * r[0] + 0.1 * r[1] - 0.5 * r[2]);
+        let ny = if dim2 { 0 } else { 6 };
+        let mut pos = Vec::new();
+        for i in -6i32..=6 {
+            for j in -ny..=ny {
+                for l in 0..6 {
+                    pos.push([i as f64 * dp, j as f64 * dp, (l as f64 + 0.5) * dp]);
+                }
+            }
+        }
+        let rho_j: Vec<f64> = pos.iter().map(rho).collect();
+        let grid = CellGrid::build(&pos, k.support, dim2);
+        let fluid = FluidNear {
+            grid: &grid,
+            nb: 0,
+            pos: &pos,
+            rho: &rho_j,
+        };
+        for d in [0.5 * dp, 1.5 * dp] {
+            let xb = [0.3 * dp, 0.0, -d];
+            let g = [0.3 * dp, 0.0, d];
+            let got = ghost_density(&k, dim2, &g, &xb, &fluid, m, 1000.0);
+            let want = rho(&xb);
+            assert!(
+                (got - want).abs() < 1e-9 * want,
+                "dim2 {dim2} depth {d}: {got} against {want}"
+            );
+        }
+        let far = [10.0, 0.0, 10.0];
+        assert_eq!(
+            ghost_density(&k, dim2, &far, &far, &fluid, m, 1000.0),
+            1000.0
+        );
+    }
+
+    #[test]
+    fn ghost_extrapolation_is_exact_for_a_linear_density_2d() {
+        linear_field(true);
+    }
+
+    #[test]
+    fn ghost_extrapolation_is_exact_for_a_linear_density_3d() {
+        linear_field(false);
+    }
+
+    /// A 2-D tank drawn with one wall layer (x = 0..1 m, floor z = 0, dp 0.1), completed with
+    /// dummies: the floor's particles point dp/2 up to the surface, the dummy one row below
+    /// 3dp/2, the corner (dp/2, dp/2); no offset exceeds the support; a case normal replaces
+    /// the inferred one and the dummy straight behind follows it.
+    #[test]
+    fn offsets_reach_the_surface_dp_over_2_in_front_of_the_wall() {
+        let dp = 0.1;
+        let (pos, nb) = crate::sph::lattice::tank(true, 1.0, 0.5, 1.0, 0.3, false, dp);
+        let mut case = Case::from_particles("tank", true, pos, nb, dp, 1.3 * dp);
+        let support = 2.6 * dp;
+        let layers = wall_layers::generate(&case.pos, nb, dp, support, true);
+        let p = Particles::from_case(&case, &layers);
+        let off = offsets(&p, &layers, None, dp, support, true);
+        let find = |x: f64, z: f64| {
+            (0..p.n_bound)
+                .find(|&i| (p.pos[i][0] - x).abs() < 1e-9 && (p.pos[i][2] - z).abs() < 1e-9)
+                .unwrap_or_else(|| panic!("no boundary particle at ({x}, {z})"))
+        };
+        let close = |a: [f64; 3], b: [f64; 3]| (0..3).all(|c| (a[c] - b[c]).abs() < 1e-12);
+        let floor = find(0.5, 0.0);
+        assert!(close(off[floor], [0.0, 0.0, 0.5 * dp]), "{:?}", off[floor]);
+        let below = find(0.5, -dp);
+        assert!(
+            below >= p.n_case_bound,
+            "the row below the floor is a dummy"
+        );
+        assert!(close(off[below], [0.0, 0.0, 1.5 * dp]), "{:?}", off[below]);
+        let corner = find(0.0, 0.0);
+        assert!(
+            close(off[corner], [0.5 * dp, 0.0, 0.5 * dp]),
+            "{:?}",
+            off[corner]
+        );
+        assert!(off.iter().all(|o| dot(o, o) <= support * support + 1e-15));
+        assert!(off.iter().filter(|o| dot(o, o) > 0.0).count() > nb);
+        let mut nor = vec![[0.0; 3]; nb];
+        nor[floor] = [0.0, 0.0, 0.4 * dp];
+        case.bound_normals = Some(nor.clone());
+        let off = offsets(&p, &layers, Some(&nor), dp, support, true);
+        assert!(close(off[floor], [0.0, 0.0, 0.4 * dp]), "{:?}", off[floor]);
+        assert!(close(off[below], [0.0, 0.0, 1.4 * dp]), "{:?}", off[below]);
+    }
+}
