@@ -17,7 +17,9 @@
 # Usage: tools/validate_dambreak3d.sh [dp=0.04] [tmax=6] [outdir=validation_out/dambreak3d]
 # Env: TOUT (Part output interval, default 0.005 s), WCSPH_TMAX (default tmax), SKIP_WCSPH=1,
 # RUN_OPTS (more isph run options for every run, e.g. -gpu), REUSE=1 (keep runs whose Run.out says finished), POST_ONLY=1 (no run at all: post-process the
-# Part files present, e.g. of runs stopped early; the tables then cover the time they reached).
+# Part files present, e.g. of runs stopped early; the tables then cover the time they reached),
+# CONTINUE=1 (continue each run present from its last Part file to tmax, then post-process all),
+# SKIP_ISPH=1, WCSPH_OPTS (more options for the WCSPH run only, e.g. -mdbc).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DP=${1:-0.04}
@@ -42,14 +44,29 @@ case "${H_RULE:-wetted}" in
   highest) hrule="" ;;
   *) echo "H_RULE: wetted or highest, not '$H_RULE'"; exit 2 ;;
 esac
-modes="isph"
-[ "${SKIP_WCSPH:-0}" = 1 ] || modes="isph wcsph"
+modes=""
+[ "${SKIP_ISPH:-0}" = 1 ] || modes="isph"
+[ "${SKIP_WCSPH:-0}" = 1 ] || modes="$modes wcsph"
 for m in $modes; do
   flag=""
-  [ "$m" = wcsph ] && flag="-wcsph"
+  [ "$m" = wcsph ] && flag="-wcsph ${WCSPH_OPTS:-}"
   tm=$TMAX
   [ "$m" = wcsph ] && tm=${WCSPH_TMAX:-$TMAX}
-  if [ "${POST_ONLY:-0}" = 1 ] || { [ "${REUSE:-0}" = 1 ] && grep -q "Finished execution" "$OUT/$m/Run.out" 2>/dev/null; }; then
+  if [ "${CONTINUE:-0}" = 1 ] && [ -d "$OUT/$m/data" ]; then
+    # Continue the run from its last Part file to tmax (isph run -partbegin); the new Part
+    # files join the old ones, the continuation's own log stays in $OUT/${m}_cont.
+    last=$(ls "$OUT/$m/data" | sed -n 's/^Part_\([0-9]*\)\.bi4$/\1/p' | sort -n | tail -1)
+    last=$((10#$last))
+    echo "== $m: continuing from Part $last of $OUT/$m/data to t = $tm s"
+    rm -rf "$OUT/${m}_cont"
+    "$BIN" run "$OUT/CaseDambreakObstacle" "$OUT/${m}_cont" $flag -partbegin:"$last" "$OUT/$m/data" \
+      -tmax:"$tm" -tout:"$TOUT" -noprogress -quiet ${RUN_OPTS:-} || echo "== $m: the continuation stopped early"
+    for f in "$OUT/${m}_cont/data"/Part_*.bi4; do
+      n=$(basename "$f" .bi4); n=$((10#${n#Part_}))
+      [ "$n" -gt "$last" ] && mv "$f" "$OUT/$m/data/"
+    done
+    grep -E "Total Runtime|Steps of simulation|PPE iterations per step|Excluded particles" "$OUT/${m}_cont/Run.out" || true
+  elif [ "${POST_ONLY:-0}" = 1 ] || { [ "${REUSE:-0}" = 1 ] && grep -q "Finished execution" "$OUT/$m/Run.out" 2>/dev/null; }; then
     echo "== $m: post-processing the Part files in $OUT/$m/data (last: $(ls "$OUT/$m/data" | grep -c '^Part_') files)"
   else
     rm -rf "$OUT/$m"

@@ -4,8 +4,10 @@
 //! `Boundary=2` with `SlipMode=1` (the wall particles keep the wall's velocity).
 //!
 //! Why: with DBC a wall particle's density grows only from its own continuity equation, so
-//! the fluid stands off the wall by about h until the wall is compressed enough to hold it up,
-//! and the wall the fluid feels lies that much further in. mDBC instead gives each wall
+//! the wall pushes back only once the fluid has compressed it: a still column settles onto its
+//! floor, whose pressure ends 30 % above the hydrostatic one (`wcsph::tests`), and in flows the
+//! fluid stands off the wall (English et al. report a gap of the order of h), so the wall the
+//! fluid feels lies further in than the drawn one. mDBC instead gives each wall
 //! particle the density the fluid has at the mirror point ("ghost node") of the particle across
 //! the wall surface, extrapolated back to the particle with the density gradient there:
 //!
@@ -168,9 +170,8 @@ fn ghost_density(
         }
         let r = r2.sqrt();
         let w = k.w(r);
-        // ∇_g W(x_g − x_j) = F′ (x_g − x_j); F′ is finite at r = 0 for both kernels' use
-        // here only through the product, which vanishes there.
-        let fp = if r > 0.0 { k.fp(r) } else { 0.0 };
+        // ∇_g W = F′(r) (x_g − x_j); both kernels' F′ is finite at r = 0.
+        let fp = k.fp(r);
         let v = m / rhoj;
         let mut row = [0.0f64; 4]; // W, ∇W (axes)
         let mut col = [0.0f64; 4]; // 1, (x_j − x_g) (axes)
