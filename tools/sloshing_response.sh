@@ -10,9 +10,10 @@
 #     script measure the same split at the probes).
 # Modes: isph, wcsph (DBC walls, as the case), wcsph_mdbc (-wcsph -mdbc); the rolled tank's
 # wcsph_mdbc run is used where tools/rolling_tank_linear.sh made one.
+# WCSPH_OPTS adds options to both WCSPH runs of the tilted tank (e.g. -ddt:1, -verlet).
 # DP=<dp> runs the tilted tank at that spacing (default the case's 0.01); the fluid centroid's
 # period against linear theory is printed for it too.
-# Usage: [ROLL=0.01] [DP=0.005] tools/sloshing_response.sh [tmax=6]
+# Usage: [ROLL=0.01] [DP=0.005] [WCSPH_OPTS=...] tools/sloshing_response.sh [tmax=6]
 # Needs python3 (standard library only) for the fits.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -35,7 +36,8 @@ POINTSLIST
 1 1 201
 EOF
 for m in isph wcsph wcsph_mdbc; do
-  flag=""; [ $m = wcsph ] && flag=-wcsph; [ $m = wcsph_mdbc ] && flag="-wcsph -mdbc"
+  flag=""; [ $m = wcsph ] && flag="-wcsph ${WCSPH_OPTS:-}"
+  [ $m = wcsph_mdbc ] && flag="-wcsph -mdbc ${WCSPH_OPTS:-}"
   /usr/bin/time -f "%e" -o "$out/wall_$m.txt" "$bin" run "$out/Case" "$out/$m" -tmax:"$tmax" $flag -noprogress -quiet > /dev/null
   "$bin" measuretool -dirdata "$out/$m/data" -points "$out/lines.txt" -elevation:0.5 -savecsv "$out/e_$m" > /dev/null
   mkdir -p "$out/c_$m"

@@ -42,15 +42,6 @@ use crate::sph::wall_layers::WallLayers;
 /// DualSPHysics's limit on |det A| for the first-order extrapolation.
 const DETERMINANT_LIMIT: f64 = 1e-3;
 
-/// Where the wall normals of a run come from (for Run.out).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum NormalSource {
-    /// `BoundNor` of Case.bi4 (GenCase's `<normals>`).
-    Case,
-    /// Inferred from the wall lattice ([`offsets`]).
-    Inferred,
-}
-
 /// The mDBC state of a run: each boundary particle's distance to the wall surface. The
 /// direction is `Particles::wall_normal`, which the boundary motion turns with the body.
 #[derive(Clone, Debug)]
@@ -58,13 +49,12 @@ pub struct Mdbc {
     /// |N_b| per boundary particle (case particles and dummies); 0: not corrected (deep in a
     /// thick wall, or nothing known), such a particle keeps its DBC density.
     dist: Vec<f64>,
-    pub source: NormalSource,
 }
 
 impl Mdbc {
     /// Takes the offsets N_b of every boundary particle (see [`offsets`]) and stores their
     /// directions in `p.wall_normal`, so that they turn with moving walls.
-    pub fn new(offsets: &[[f64; 3]], p: &mut Particles, source: NormalSource) -> Mdbc {
+    pub fn new(offsets: &[[f64; 3]], p: &mut Particles) -> Mdbc {
         let mut dist = vec![0.0; p.n_bound];
         for (b, n) in offsets.iter().enumerate().take(p.n_bound) {
             let d = dot(n, n).sqrt();
@@ -75,7 +65,7 @@ impl Mdbc {
                 p.wall_normal[b] = [0.0; 3];
             }
         }
-        Mdbc { dist, source }
+        Mdbc { dist }
     }
 
     /// Boundary particles that get a density from their ghost node.

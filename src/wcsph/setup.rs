@@ -193,12 +193,7 @@ impl CpuWcsph {
                 kernel.support,
                 case.data2d,
             );
-            let source = if case.bound_normals.is_some() {
-                mdbc::NormalSource::Case
-            } else {
-                mdbc::NormalSource::Inferred
-            };
-            Mdbc::new(&off, &mut p, source)
+            Mdbc::new(&off, &mut p)
         });
         // After the normals are set: the motion turns them with the body.
         let motion = crate::motion::MovingBoundary::new(case, &p);
