@@ -22,15 +22,20 @@ struct Params {
     // sigma0: the density-invariance source's reference kernel sum (0 when α = 0).
     nlx: i32, nly: i32, nlz: i32, sigma0: f32,
     rlx: f32, rly: f32, rlz: f32, dens_dt2: f32, // the density source's Δt·max(Δt, Δt_allowed)
-    scan: u32, _s1: u32, _s2: u32, _s3: u32,        // Marrone et al.'s surface scan on
+    scan: u32, spray: f32, peak: u32, _s3: u32,     // Marrone et al.'s surface scan on, its
+                                                    // spray bound on D; the truncated-peak gradient on
 };
 
 struct Pos { o: vec3<f32>, _p: f32, c: vec3<i32>, _q: i32 };
 
 // The fluid sweep's output per particle (shaders/fluid_sweep.wgsl says what each lane holds):
-// L_i in l0 and l1.xy, D_i in l1.z, τ_i in l1.w, S_i and the corrected flag in sg, a_visc and
-// the surface-scan flag in av.
+// L_i in l0 and l1.xy, D_i in l1.z, τ_i in l1.w, S_i and two flags in sg, a_visc and the
+// surface-scan flag in av.
 struct FluidOut { l0: vec4<f32>, l1: vec4<f32>, sg: vec4<f32>, av: vec4<f32> };
+
+// The fluid sweep's flags in sg.w: bit 0 L_i corrects, bit 1 the surface cuts the support.
+fn corrected(f: FluidOut) -> bool { return (u32(f.sg.w) & 1u) != 0u; }
+fn truncated(f: FluidOut) -> bool { return (u32(f.sg.w) & 2u) != 0u; }
 
 // A Dirichlet (p = 0) particle: D_i ≤ FS or found by the umbrella scan, never in an enclosed
 // flow (CpuIsph::is_free_surface).

@@ -1,5 +1,6 @@
 // Stage 3 (spec §4.8; CpuIsph::correct), for every fluid i at r*:
-//   (∇p)_i = L_i Σ_j V_j (p_j − p_i) F′_ij r_ij
+//   (∇p)_i = L_i Σ_j V_j (p_j − p_i) F′_ij r_ij, or at a truncated peak (P.peak on, not
+//            enclosed, a support the surface cuts, p_i > max(0, p_j)) Σ_j V_j p_j F′_ij r_ij
 //   u^{n+1} = u* − Δt (∇p/ρ0 − g),   r^{n+1} = rⁿ + Δt (uⁿ + u^{n+1})/2
 // With the wall clamp (spec §4.8), u^{n+1} and the position update's mean velocity lose their
 // component towards the nearest wall particle within dp (its static normal, its velocity).
@@ -33,6 +34,8 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         let pi = pos_s[i];
         let p0 = press[i];
         var gp = vec3<f32>(0.0);
+        var g_air = vec3<f32>(0.0);
+        var pmax = 0.0;
         var near2 = P.clamp2;
         var wall = 0xffffffffu;
         let e = row_start[i + 1u] - 1u;
@@ -48,11 +51,15 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
                 }
             }
             if (r2 >= P.support2 || r2 < 1e-18) { continue; }
-            gp += vol(j) * (press[j] - p0) * kfp(sqrt(r2)) * d;
+            let c = vol(j) * kfp(sqrt(r2));
+            gp += c * (press[j] - p0) * d;
+            g_air += c * press[j] * d;
+            pmax = max(pmax, press[j]);
         }
         gp = vec3<f32>(fi.l0.x * gp.x + fi.l0.y * gp.y + fi.l0.z * gp.z,
                        fi.l0.y * gp.x + fi.l0.w * gp.y + fi.l1.x * gp.z,
                        fi.l0.z * gp.x + fi.l1.x * gp.y + fi.l1.y * gp.z);
+        if (P.peak != 0u && P.enclosed == 0u && truncated(fi) && p0 > pmax) { gp = g_air; }
         let g = vec3<f32>(P.gx, P.gy, P.gz);
         var u = ustar[i].xyz - P.dt * (gp / P.rho0 - g);
         let un = vel[i].xyz;
@@ -70,7 +77,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         let du = u - un;
         let surface = is_surface(fi);
         st = vec4<u32>(bits(dot(u, u)), bits(dot(du, du)),
-                       select(0u, 1u, surface), select(1u, 0u, fi.sg.w != 0.0));
+                       select(0u, 1u, surface), select(1u, 0u, corrected(fi)));
     }
     wmax[lid.x] = st;
     workgroupBarrier();

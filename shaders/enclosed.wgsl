@@ -17,7 +17,7 @@ fn census(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: v
     if (i < P.nb) { interior[i] = 0u; return; }
     let fi = fsw[i];
     if (is_surface(fi)) { atomicAdd(&count[0], 1u); }
-    var ok = fi.sg.w != 0.0;
+    var ok = corrected(fi);
     let e = row_start[i + 1u] - 1u;   // last entry is the diagonal
     for (var k = row_start[i]; k < e && ok; k++) {
         ok = cols_at(k) >= P.nb;

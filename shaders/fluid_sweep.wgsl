@@ -5,9 +5,11 @@
 //           times τ_i ∈ [VISC_TAU_MIN, VISC_TAU_MAX] below the free surface with the
 //           Schwaiger Laplacian; the CPU's constants, prepended by the host)
 //   S_i   = Σ_j V_j F′_ij r_ij,   τ_i = −(1/d) Σ_c 1 / (Σ_j V_j F_ij r_c²)  (Schwaiger)
+//   sg.w  = corrected flag + 2 if λ_min(M_i) ≤ SCAN_LAMBDA (a support the surface cuts)
 //   av.w  = 1 for a surface particle the divergence test misses (D_i > FS) and Marrone et
-//           al.'s umbrella scan finds (isph::free_surface): λ_min(M_i) ≤ SCAN_LAMBDA and no
-//           neighbour in the umbrella of the outward normal −L_i S_i
+//           al.'s umbrella scan finds (isph::free_surface; entry point `scan`, after every
+//           D is known): λ_min(M_i) ≤ SCAN_LAMBDA and no neighbour but spray in the umbrella
+//           of the outward normal −L_i S_i
 // Walls see the boundary sweep's velocity; only wet walls count in D_i (the wet-wall
 // indicator), walls without fluid in reach (s_b = 0) only in the viscous term.
 
@@ -122,11 +124,25 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         na += 1.0;
     }
     let tau = -ts / na;
-    // The Schwaiger normalisation also makes the viscous Laplacian exact for quadratic fields
-    // (below the free surface, bounded as in CpuIsph::fluid_sweep).
-    // The umbrella scan (CpuIsph::fluid_sweep, isph::free_surface).
+    // sg.w: bit 0 the corrected flag, bit 1 a support the surface cuts (λ_min ≤ SCAN_LAMBDA).
+    let flags = ok + select(0.0, 2.0, eb.x <= SCAN_LAMBDA);
+    fsw[i] = FluidOut(l0, vec4<f32>(l1, dv, tau), vec4<f32>(sg, flags), vec4<f32>(av, 0.0));
+}
+
+// Second pass, once every particle's D is known (CpuIsph::fluid_sweep): the umbrella scan, in
+// which spray (D_j ≤ P.spray) does not count (isph::free_surface), then τ on a_visc.
+@compute @workgroup_size(256)
+fn scan(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
+        @builtin(local_invocation_id) lid: vec3<u32>) {
+    let i = flat_id(wid, nwg, lid);
+    if (i >= P.n || i < P.nb) { return; }
+    let fi = fsw[i];
+    let dv = fi.l1.z;
+    let l0 = fi.l0;
+    let l1 = fi.l1.xy;
+    let sg = fi.sg.xyz;
     var surf = 0.0;
-    if (P.scan != 0u && P.enclosed == 0u && dv > P.fs_thr && eb.x <= SCAN_LAMBDA) {
+    if (P.scan != 0u && P.enclosed == 0u && dv > P.fs_thr && truncated(fi)) {
         var nv = -vec3<f32>(l0.x * sg.x + l0.y * sg.y + l0.z * sg.z,
                             l0.y * sg.x + l0.w * sg.y + l1.x * sg.z,
                             l0.z * sg.x + l1.x * sg.y + l1.y * sg.z);
@@ -134,18 +150,25 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         let len = length(nv);
         if (len > 1e-12 * (1.0 + length(sg))) {
             let nrm = nv / len;
+            let pi = pos_s[i];
             var empty = true;
+            let e = row_start[i + 1u] - 1u;
             for (var k = row_start[i]; k < e; k++) {
                 let j = cols_at(k);
-                if (j == i || (j < P.nb && (bsw[j].w <= 0.0 || wet[j] == 0u))) { continue; }
+                if (j == i) { continue; }
+                if (j < P.nb && (bsw[j].w <= 0.0 || wet[j] == 0u)) { continue; }
+                if (j >= P.nb && fsw[j].l1.z <= P.spray) { continue; }
                 let r = rij(pos_s[j], pi);
                 if (dot(r, r) < P.support2 && in_umbrella(r, nrm)) { empty = false; break; }
             }
             if (empty) { surf = 1.0; }
         }
     }
+    // The Schwaiger normalisation also makes the viscous Laplacian exact for quadratic fields
+    // (below the free surface, bounded as in CpuIsph::fluid_sweep).
+    var av = fi.av.xyz;
     if (P.schwaiger != 0u && dv > P.fs_thr && surf == 0.0) {
-        av *= clamp(tau, VISC_TAU_MIN, VISC_TAU_MAX);
+        av *= clamp(fi.l1.w, VISC_TAU_MIN, VISC_TAU_MAX);
     }
-    fsw[i] = FluidOut(l0, vec4<f32>(l1, dv, tau), vec4<f32>(sg, ok), vec4<f32>(av, surf));
+    fsw[i].av = vec4<f32>(av, surf);
 }

@@ -2,8 +2,10 @@
 // summed per wall particle over its fluid neighbours f instead of per fluid particle over its
 // walls: the same pairs). With r_fb = r_f − r_b:
 //   pressure  Σ_f V_f V_b (p_f + p_b) F′_fb r_fb            (wet walls only, s_b > 0)
-//   viscous  −Σ_f m_f 2 ν_b V_b F′_fb r²/(r² + η²) (u_f − u_seen,b)
-// and the geometric sum Σ_f V_f V_b F′_fb r_fb (wet walls only), which a constant pressure c
+//   viscous  −Σ_f m_f 2 ν_b V_b F′_fb r²/(r² + η²) (u_f − u_seen,b) · t_f
+// where t_f is the factor the fluid sweep put on f's own viscous sum (visc_tau_factor: τ_f
+// clamped below the free surface), so the body feels the reaction of what the fluid felt;
+// also the geometric sum Σ_f V_f V_b F′_fb r_fb (wet walls only), which a constant pressure c
 // multiplies by 2c: in enclosed flows the host measures each body's pressures from its wet
 // particles' mean (the .w components carry p_b and the wet flag) and subtracts 2·level·Σ.
 // The host adds these up per moving body in f64.
@@ -14,6 +16,7 @@
 @group(0) @binding(5) var<storage, read> row_start: array<u32>;
 @group(0) @binding(6) var<storage, read> cols: chunked<u32>;
 @group(0) @binding(7) var<storage, read_write> force: array<vec4<f32>>;
+@group(0) @binding(8) var<storage, read> fsw: array<FluidOut>;
 
 @compute @workgroup_size(256)
 fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
@@ -39,7 +42,12 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             g_sum += P.vol_f * P.vol_b * fp * d;
         }
         if (P.nu_b > 0.0) {
-            let c = 2.0 * P.nu_b * P.vol_b * fp * r2 / (r2 + P.eta2);
+            let fo = fsw[f];
+            var t = 1.0;
+            if (P.schwaiger != 0u && fo.l1.z > P.fs_thr && fo.av.w == 0.0) {
+                t = clamp(fo.l1.w, VISC_TAU_MIN, VISC_TAU_MAX);
+            }
+            let c = 2.0 * P.nu_b * P.vol_b * fp * r2 / (r2 + P.eta2) * t;
             fv_sum -= m_f * c * (vel[f].xyz - sb.xyz);
         }
     }

@@ -9,7 +9,8 @@
 # only; gpu runs `isph run -gpu`, on whatever adapter that opens, lavapipe included). RUN_OPTS in
 # the environment adds run options (e.g. RUN_OPTS=-isph_densrc:0.05) and a tag to the output folder.
 # Output in target/moving_square/dp<dp>_re<Re>[_gpu]: cd.csv (t;cd;cd_p;cd_v), cd.png, Run.out,
-# summary.txt (particles, wall time, machine load, C_D peak and 2-7 s mean).
+# summary.txt (particles, wall time, machine load, C_D peak and 2-7 s mean). ISPH_BIN runs another
+# build of isph (a copy, so that cargo can rebuild meanwhile).
 set -e
 dp=${1:-0.05}
 tmax=${2:-8}
@@ -21,7 +22,7 @@ case "$device" in
   *) echo "device: cpu or gpu, not '$device'"; exit 2 ;;
 esac
 root=$(cd "$(dirname "$0")/.." && pwd)
-bin="$root/target/release/isph"
+bin="${ISPH_BIN:-$root/target/release/isph}"
 out="$root/target/moving_square/dp${dp}_re$re$suffix$(echo "${RUN_OPTS:-}" | tr -c 'A-Za-z0-9.\n' '_')"
 [ -x "$bin" ] || (cd "$root" && cargo build --release)
 rm -rf "$out" && mkdir -p "$out"

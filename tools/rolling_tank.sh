@@ -7,13 +7,13 @@
 # FREQ (Hz) and AMPL (degrees) replace the Def's mvrotsinu forcing (0.4 Hz, 2 deg), e.g. SPHERIC
 # Test 10's own 4 deg at 0.651 Hz.
 # Output in target/rolling_tank/dp<dp><options>[_f<FREQ>_a<AMPL>]: Run.out, RunSteps.csv,
-# summary.txt.
+# summary.txt. ISPH_BIN runs another build of isph (a copy, so that cargo can rebuild meanwhile).
 set -e
 dp=${1:-0.006}
 tmax=${2:-6}
 shift 2 || true
 root=$(cd "$(dirname "$0")/.." && pwd)
-bin="$root/target/release/isph"
+bin="${ISPH_BIN:-$root/target/release/isph}"
 tag=$(echo "$*" | tr -c 'A-Za-z0-9.' '_')
 out="$root/target/rolling_tank/dp${dp}${tag}${FREQ:+_f$FREQ}${AMPL:+_a$AMPL}"
 [ -x "$bin" ] || (cd "$root" && cargo build --release)

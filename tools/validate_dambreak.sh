@@ -3,13 +3,13 @@
 # dp = 0.02 (our gencase) and dp = 0.01 (the real GenCase output in ../shared/fixtures), surge
 # front against Koshizuka & Oka (1996) for t <= 0.75 s, wall time, steps, PPE iterations.
 # Usage: tools/validate_dambreak.sh [tmax=2.0] [outdir=validation_out]
+# ISPH_BIN runs that build of isph instead of building one (a copy, so that cargo can rebuild).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 TMAX=${1:-2.0}
 OUT=${2:-validation_out}
 SHARED=${ISPH_SHARED:-../shared}
-cargo build --release
-BIN=$PWD/target/release/isph
+if [ -n "${ISPH_BIN:-}" ]; then BIN=$ISPH_BIN; else cargo build --release; BIN=$PWD/target/release/isph; fi
 mkdir -p "$OUT"
 echo "machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p')"
 # dp = 0.02 from our gencase

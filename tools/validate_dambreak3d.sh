@@ -19,7 +19,8 @@
 # RUN_OPTS (more isph run options for every run, e.g. -gpu), REUSE=1 (keep runs whose Run.out says finished), POST_ONLY=1 (no run at all: post-process the
 # Part files present, e.g. of runs stopped early; the tables then cover the time they reached),
 # CONTINUE=1 (continue each run present from its last Part file to tmax, then post-process all),
-# SKIP_ISPH=1, WCSPH_OPTS (more options for the WCSPH run only, e.g. -mdbc).
+# SKIP_ISPH=1, WCSPH_OPTS (more options for the WCSPH run only, e.g. -mdbc), ISPH_BIN (run that
+# build of isph, e.g. a copy, so that cargo can rebuild meanwhile; no cargo build then).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DP=${1:-0.04}
@@ -28,8 +29,7 @@ OUT=${3:-validation_out/dambreak3d}/dp$DP
 TOUT=${TOUT:-0.005}
 EX=examples_dsph/07_DambreakObstacle
 REF=$EX/reference
-cargo build --release
-BIN=$PWD/target/release/isph
+if [ -n "${ISPH_BIN:-}" ]; then BIN=$ISPH_BIN; else cargo build --release; BIN=$PWD/target/release/isph; fi
 mkdir -p "$OUT/plots"
 echo "machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'); load: $(uptime | sed 's/.*load average: //')"
 "$BIN" gencase "$EX/CaseDambreakObstacle_Def" "$OUT/CaseDambreakObstacle" -dp:"$DP" >"$OUT/gencase.log"

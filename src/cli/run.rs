@@ -31,6 +31,8 @@ ISPH options (ours):
   -isph_densrc:<a>      density-invariance PPE source a(1 - sigma/sigma0)/dt^2 (default 0 = off)
   -isph_fsscan:0|1      Marrone et al. (2010) geometric scan for surface particles the
                         divergence test misses (default 1)
+  -isph_peakgrad:0|1    a positive pressure peak on a support the surface cuts takes its
+                        gradient with air at p = 0 in the empty part (default 1)
   -viscoart:<alpha> -viscolam:<nu> -viscoboundfactor:<f>   override the case's viscosity
                         (an artificial alpha becomes nu = alpha h c0 / (2(d+2)) as the case's does)
   -wcsph                run DualSPHysics's weakly compressible scheme instead (comparisons)
@@ -290,6 +292,13 @@ pub fn parse(argv: &[String]) -> Result<Parsed, String> {
                     _ => return Err(format!("Option '{}': expected 0 or 1.", o.text)),
                 })
             }
+            "isph_peakgrad" => {
+                cfg.isph.peak_gradient = Some(match o.arg(0).unwrap_or("1") {
+                    "1" => true,
+                    "0" => false,
+                    _ => return Err(format!("Option '{}': expected 0 or 1.", o.text)),
+                })
+            }
             "isph_shift" => {
                 cfg.isph.shift = Some(match o.arg(0).unwrap_or("").to_ascii_lowercase().as_str() {
                     "none" | "0" => ShiftForm::None,
@@ -527,6 +536,13 @@ mod tests {
             assert_eq!(c.isph.surface_scan, Some(want));
         }
         assert!(parse(&s(&["c", "-isph_fsscan:2"])).is_err());
+        for (arg, want) in [("-isph_peakgrad:0", false), ("-isph_peakgrad:1", true)] {
+            let Ok(Parsed::Run(c, _)) = parse(&s(&["c", arg])) else {
+                panic!("not a run");
+            };
+            assert_eq!(c.isph.peak_gradient, Some(want));
+        }
+        assert!(parse(&s(&["c", "-isph_peakgrad:x"])).is_err());
     }
 
     /// The density-invariance relaxation reaches the run; outside [0, 1] is refused (α = 1

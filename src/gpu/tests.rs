@@ -120,6 +120,8 @@ struct Diffs {
     gpu_iters: usize,
     vel: f64,
     pos_end: f64,
+    /// Fluid particles the CPU corrector treated as truncated peaks.
+    peaks: usize,
     /// Particles with a wall at r² within rounding of the clamp reach dp² (see step_both).
     ambiguous: usize,
     /// Their velocity difference relative to their speed (≤ 1: the clamp removes at most
@@ -261,6 +263,7 @@ fn step_both(cpu: &mut CpuIsph, gpu: &mut GpuIsph, dt: f64) -> Diffs {
     df.ambiguous = ambiguous.iter().filter(|a| **a).count();
     cpu.correct(dt).expect("cpu corrector");
     gpu.correct(dt).expect("gpu corrector");
+    df.peaks = cpu.stage_peaks();
     let shifting = !matches!(cpu.opts.shift, ShiftForm::None);
     if shifting {
         cpu.shift(dt);
@@ -1019,4 +1022,54 @@ fn gpu_stage_parity_surface_scan() {
         );
         assert!(df.scanned >= 8, "step {k}: the scan had nothing to find");
     });
+}
+
+/// The two free-surface rules for spray (isph::free_surface's spray bound, CpuIsph::correct's
+/// truncated peaks) on both backends: a jet 3 particles wide and 4 tall, taken from the top
+/// row of a still tank, lands on the tank's centre at 3 m/s. Every stage of each of the first
+/// ten steps is checked as in [`check`]; the CPU must have had truncated peaks to treat, or
+/// the case tests nothing.
+#[test]
+fn gpu_stage_parity_landing_jet() {
+    let name = "gpu_stage_parity_landing_jet";
+    let Some(dev) = device_or_skip(name) else {
+        return;
+    };
+    let case = dambreak_2d(0.4, 0.4, 0.1, 0.3, 0.01);
+    let mut o = IsphOptions::defaults(2);
+    o.reorder_every = 0;
+    let mut cpu = CpuIsph::from_case(&case, o).0;
+    let dp = case.dp;
+    let nb = cpu.p.n_bound;
+    let top = (nb..cpu.p.len())
+        .map(|i| cpu.p.pos[i][2])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let row: Vec<usize> = (nb..cpu.p.len())
+        .filter(|&i| (cpu.p.pos[i][2] - top).abs() < 0.1 * dp)
+        .collect();
+    let x = cpu.p.pos[row[row.len() / 2]][0];
+    for (k, &i) in row[..12].iter().enumerate() {
+        let (c, r) = ((k % 3) as f64 - 1.0, (k / 3) as f64);
+        cpu.p.pos[i] = [x + c * dp, 0.0, top + (0.85 + r) * dp];
+        cpu.p.vel[i] = [0.0, 0.0, -3.0];
+    }
+    let start = CpuIsph::from_case(&case, cpu.opts.clone()).0;
+    let mut gpu = GpuIsph::new(
+        dev,
+        cpu.kernel,
+        cpu.opts.clone(),
+        cpu.phys.clone(),
+        &start.p,
+    )
+    .expect("GPU solver");
+    // The jet lands over steps 7-9 (a peak or two each); every step is compared.
+    let mut peaks = 0;
+    for k in 0..10 {
+        let dt = cpu.next_dt();
+        let df = step_both(&mut cpu, &mut gpu, dt);
+        eprintln!("{name} step {k}: {} truncated peaks", df.peaks);
+        check(&df, &format!("{name} step {k}"));
+        peaks += df.peaks;
+    }
+    assert!(peaks > 0, "no truncated peak: the case tests nothing");
 }

@@ -18,12 +18,27 @@
 //! sphere of radius h around T = x_i + h·n (Marrone et al. 2010, §2.2). The scan only adds
 //! surface particles to those of the divergence test, so on a flat surface (where both
 //! agree) the validated behaviour is kept.
+//!
+//! Spray does not shield: a neighbour whose own position divergence is at or below
+//! [`spray_bound`] does not count in the umbrella. Marrone et al.'s test assumes a roughly
+//! even particle spacing; in a breaking crest one droplet 1.6 dp above a particle landing on
+//! the water made it interior, and the PPE then gave it the impact pressure (SPHERIC Test 2
+//! at dp = 0.02, t = 4.19 s; docs/decisions.md). The bound is half the surface threshold,
+//! while a flat surface's top layer reads D ≈ 1.2 (2-D) and 1.9 (3-D) at h = 1.7 dp, so
+//! the particles under a continuous surface layer stay interior. This needs every
+//! neighbour's D, so the scan is a second pass after the sweep.
 
 use super::correction::{self, Sym3};
 
 /// Marrone et al.'s upper bound on λ_min(M) for a particle to be scanned (a full support
 /// has λ = 1).
 pub const SCAN_LAMBDA: f64 = 0.75;
+
+/// Neighbours with a position divergence at or below this bound are spray and do not count
+/// in the umbrella: half the free-surface threshold, well below a flat surface's top layer.
+pub fn spray_bound(fs_threshold: f64) -> f64 {
+    0.5 * fs_threshold
+}
 
 /// Smallest eigenvalue of M (the x–z block in 2-D).
 pub fn lambda_min(m: &Sym3, dim2: bool) -> f64 {

@@ -103,6 +103,8 @@ pub struct IsphOptions {
     /// Marrone et al.'s geometric scan for surface particles the divergence test misses
     /// ([`super::free_surface`]).
     pub surface_scan: bool,
+    /// The air-filled pressure gradient at truncated peaks ([`super::step::CpuIsph::correct`]).
+    pub peak_gradient: bool,
 }
 
 impl IsphOptions {
@@ -130,6 +132,7 @@ impl IsphOptions {
             max_speed_factor: 50.0,
             density_source: 0.0,
             surface_scan: true,
+            peak_gradient: true,
             wall_p_nonneg: false,
             wet_walls: true,
             wall_clamp: true,

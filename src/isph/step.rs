@@ -124,6 +124,8 @@ pub struct FluidSweep {
     /// Surface particles found by the geometric scan of [`free_surface`] that the divergence
     /// test missed (`D_i > FS`).
     pub scanned_surface: Vec<bool>,
+    /// λ_min(M_i) ≤ SCAN_LAMBDA: a support cut by the free surface.
+    pub truncated: Vec<bool>,
 }
 
 /// The CPU ISPH solver: particle state plus the scratch its stages reuse.
@@ -167,6 +169,8 @@ pub struct CpuIsph {
     /// Fluid particle whose pressure is pinned this step: set when no fluid row is free
     /// surface (enclosed flow, singular PPE; see [`enclosed`]).
     pinned: Option<usize>,
+    /// Fluid particles the last corrector treated as truncated peaks ([`CpuIsph::correct`]).
+    peaks: usize,
     /// The pinned particle's own equation, set by the assembly for the solve.
     dropped: Option<enclosed::DroppedRow>,
     /// Warm start of the enclosed solve's second (unit-source) system.
@@ -203,6 +207,7 @@ impl CpuIsph {
             ref_speed,
             wave_speed,
             enclosed: false,
+            peaks: 0,
             motion: None,
             up,
             pos_star: Vec::new(),
@@ -441,8 +446,18 @@ impl CpuIsph {
         let scan = self.opts.surface_scan && !self.enclosed;
         let h = k.h;
         let this = &*self;
-        // (D, L, corrected, a_visc, S, τ, scanned surface) per fluid particle.
-        type SweepRow = (f64, Sym3, bool, [f64; 3], [f64; 3], f64, bool);
+        // (D, L, corrected, a_visc, S, τ, outward normal if a scan candidate, support cut by
+        // the surface) per fluid particle.
+        type SweepRow = (
+            f64,
+            Sym3,
+            bool,
+            [f64; 3],
+            [f64; 3],
+            f64,
+            Option<[f64; 3]>,
+            bool,
+        );
         let results: Vec<SweepRow> = (nb..n)
             .into_par_iter()
             .map(|i| {
@@ -483,21 +498,10 @@ impl CpuIsph {
                     }
                 }
                 let (l, ok) = correction::invert(&m, dim2);
-                // Fluid and wet walls, the neighbours D counts (a wall standing above the water
-                // is no fluid over the surface), as r_ji within the support.
-                let matter = || {
-                    nl.of(i).iter().filter_map(|&j| {
-                        let j = j as usize;
-                        let rji = per.rij(&pos[j], &pos[i]);
-                        let counts = j != i && (j >= nb || this.bsweep.active[j]);
-                        (counts && dot(&rji, &rji) < k.support2).then_some(rji)
-                    })
-                };
-                let surface = scan
-                    && d > fs_thr
-                    && free_surface::lambda_min(&m, dim2) <= free_surface::SCAN_LAMBDA
-                    && free_surface::outward_normal(&l, &sg, dim2)
-                        .is_some_and(|nrm| free_surface::umbrella_is_empty(&nrm, h, matter()));
+                let truncated = free_surface::lambda_min(&m, dim2) <= free_surface::SCAN_LAMBDA;
+                let candidate = (scan && d > fs_thr && truncated)
+                    .then(|| free_surface::outward_normal(&l, &sg, dim2))
+                    .flatten();
                 // Schwaiger (2008) normalisation: τ = −(1/d) Σ_c 1/(Σ_j V_j F_ij r_c²).
                 let axes: &[usize] = if dim2 { &[0, 2] } else { &[0, 1, 2] };
                 let tau = -axes
@@ -505,20 +509,35 @@ impl CpuIsph {
                     .map(|&a| if fr2[a] < 0.0 { 1.0 / fr2[a] } else { -1.0 })
                     .sum::<f64>()
                     / axes.len() as f64;
-                // The same normalisation makes the Morris viscous Laplacian exact for
-                // quadratic fields on full supports: without it the lattice moment
-                // Σ V F r_c² ≠ −1 weakens the viscosity by ≈ 4 % at h = 1.3 dp (Poiseuille
-                // centre-line speed 4 % high at every resolution, docs/decisions.md). Only
-                // below the free surface and bounded: on truncated supports τ grows without
-                // limit (a splash particle with few neighbours), which made the dam break
-                // explode at t = 1.94 s.
-                if schwaiger_visc && d > fs_thr && !surface {
-                    let t = tau.clamp(VISC_TAU_MIN, VISC_TAU_MAX);
-                    for v in av.iter_mut() {
-                        *v *= t;
-                    }
-                }
-                (d, l, ok, av, sg, tau, surface)
+                (d, l, ok, av, sg, tau, candidate, truncated)
+            })
+            .collect();
+        // The umbrella scan needs every neighbour's D: spray (D_j below the spray bound) does
+        // not shield a particle from the air (isph::free_surface).
+        let spray = free_surface::spray_bound(fs_thr);
+        let surface: Vec<bool> = results
+            .par_iter()
+            .enumerate()
+            .map(|(off, row)| {
+                let i = nb + off;
+                let Some(nrm) = row.6 else {
+                    return false;
+                };
+                // Fluid that is no spray and wet walls, the neighbours D counts (a wall
+                // standing above the water is no fluid over the surface), as r_ji within
+                // the support.
+                let matter = nl.of(i).iter().filter_map(|&j| {
+                    let j = j as usize;
+                    let rji = per.rij(&pos[j], &pos[i]);
+                    let counts = j != i
+                        && if j >= nb {
+                            results[j - nb].0 > spray
+                        } else {
+                            this.bsweep.active[j]
+                        };
+                    (counts && dot(&rji, &rji) < k.support2).then_some(rji)
+                });
+                free_surface::umbrella_is_empty(&nrm, h, matter)
             })
             .collect();
         let fs = &mut self.fsweep;
@@ -529,9 +548,24 @@ impl CpuIsph {
         fs.grad_sum.resize(n, [0.0; 3]);
         fs.tau.resize(n, 1.0);
         fs.scanned_surface.resize(n, false);
-        for (off, (d, l, ok, av, sg, tau, surface)) in results.into_iter().enumerate() {
+        fs.truncated.resize(n, false);
+        for (off, ((d, l, ok, mut av, sg, tau, _, truncated), surface)) in
+            results.into_iter().zip(surface).enumerate()
+        {
             let i = nb + off;
+            // The same normalisation makes the Morris viscous Laplacian exact for
+            // quadratic fields on full supports: without it the lattice moment
+            // Σ V F r_c² ≠ −1 weakens the viscosity by ≈ 4 % at h = 1.3 dp (Poiseuille
+            // centre-line speed 4 % high at every resolution, docs/decisions.md). Only
+            // below the free surface and bounded: on truncated supports τ grows without
+            // limit (a splash particle with few neighbours), which made the dam break
+            // explode at t = 1.94 s.
+            let t = visc_tau_factor(schwaiger_visc, d > fs_thr && !surface, tau);
+            for v in av.iter_mut() {
+                *v *= t;
+            }
             fs.scanned_surface[i] = surface;
+            fs.truncated[i] = truncated;
             fs.grad_sum[i] = sg;
             fs.tau[i] = tau;
             fs.div_pos[i] = d;
@@ -851,7 +885,9 @@ impl CpuIsph {
     /// a wall particle and its fluid neighbour, so its block-only part misses the pressure
     /// difference across the body (measured: 30× too small an added-mass force on the moving
     /// square). The viscous part is the Morris term the fluid sweep applies, with uⁿ and the
-    /// mirrored wall velocities. Called after the PPE solve, at r*.
+    /// mirrored wall velocities, times the same τ_i factor: the body's reaction must be what
+    /// the fluid felt, or momentum leaks (measured: without it the moving square's viscous
+    /// drag was 8–16 % low at dp = L/10 to L/40). Called after the PPE solve, at r*.
     ///
     /// In an enclosed flow the pressure is defined up to a constant, and so must be the force.
     /// The pair form is not: a constant c adds `2c Σ V_i V_j ∇W_ij`, which vanishes only when
@@ -887,6 +923,10 @@ impl CpuIsph {
             .into_par_iter()
             .fold(zero, |mut acc, i| {
                 let ui = self.p.vel[i];
+                let fsw = &self.fsweep;
+                let below = fsw.div_pos[i] > self.opts.fs_threshold && !fsw.scanned_surface[i];
+                let schwaiger = self.opts.laplacian == Laplacian::Schwaiger;
+                let visc_scale = visc_tau_factor(schwaiger, below, fsw.tau[i]);
                 for &j in self.nl.of(i) {
                     let j = j as usize;
                     if j >= nb {
@@ -911,7 +951,7 @@ impl CpuIsph {
                     if nu_b > 0.0 {
                         let f = fp * r2 / (r2 + eta2);
                         let uj = self.vel_seen(j);
-                        let c = 2.0 * nu_b * vb * f;
+                        let c = 2.0 * nu_b * vb * f * visc_scale;
                         for a in 0..3 {
                             fvr[a] -= m_f * c * (ui[a] - uj[a]);
                         }
@@ -940,6 +980,18 @@ impl CpuIsph {
 
     /// Stage 3: u^{n+1} = u* − Δt(∇p/ρ0 − g), r^{n+1} = rⁿ + Δt(uⁿ + u^{n+1})/2.
     /// Returns the largest fluid speed and acceleration.
+    ///
+    /// ∇p is the corrected difference form L_i Σ_j V_j (p_j − p_i) ∇W_ij (spec §2.4), except
+    /// at a *truncated peak*: a particle whose support the free surface cuts (λ_min(M_i) ≤
+    /// SCAN_LAMBDA) and whose positive pressure exceeds every neighbour's. There each pair
+    /// term pulls i towards the lower pressure of j, so the sum points to whichever side has
+    /// more neighbours: a spray particle landing on the water, at the top of the impact
+    /// pressure it causes, was accelerated *into* the water (SPHERIC Test 2 at dp = 0.02,
+    /// t = 4.19 s: from 1.3 to 11 m/s downwards in two steps, and its neighbours to 39 m/s;
+    /// traced particle by particle, docs/decisions.md). A peak takes instead Σ_j V_j p_j ∇W_ij, uncorrected: the
+    /// gradient with the empty part of its support filled with air at p = 0, so that the
+    /// neighbours' pressure pushes it back out, as the momentum-conserving pair form does.
+    /// Not in enclosed flows, whose pressure level is arbitrary.
     pub fn correct(&mut self, dt: f64) -> Result<(f64, f64), StepError> {
         let n = self.p.len();
         let nb = self.p.n_bound;
@@ -962,11 +1014,16 @@ impl CpuIsph {
             0.0
         };
         let normals = &self.p.wall_normal;
-        let new_vel: Vec<([f64; 3], usize)> = (nb..n)
+        let peak_rule = self.opts.peak_gradient && !self.enclosed;
+        let new_vel: Vec<([f64; 3], usize, bool)> = (nb..n)
             .into_par_iter()
             .map(|i| {
                 let l = &fs.lmat[i];
                 let mut gp = [0.0; 3];
+                // Σ_j V_j p_j ∇W_ij and the neighbours' highest pressure (at least 0): the
+                // gradient of a truncated peak (below).
+                let mut g_air = [0.0; 3];
+                let mut pmax = 0.0f64;
                 let mut nearest = (clamp2, usize::MAX);
                 for (&j, &fp) in nl.of(i).iter().zip(nl.pair_slice(i, pf)) {
                     let j = j as usize;
@@ -987,11 +1044,19 @@ impl CpuIsph {
                     }
                     let vj = if j < nb { vb } else { vf };
                     let c = vj * (press[j] - press[i]) * fp;
+                    let ca = vj * press[j] * fp;
+                    pmax = pmax.max(press[j]);
                     for a in 0..3 {
                         gp[a] += c * rij[a];
+                        g_air[a] += ca * rij[a];
                     }
                 }
-                let gp = correction::apply(l, &gp);
+                let peak = peak_rule && fs.truncated[i] && press[i] > pmax;
+                let gp = if peak {
+                    g_air
+                } else {
+                    correction::apply(l, &gp)
+                };
                 let mut u = ustar[i];
                 for a in 0..3 {
                     u[a] -= dt * (gp[a] / rho0 - g[a]);
@@ -1001,13 +1066,14 @@ impl CpuIsph {
                 if nearest.1 != usize::MAX {
                     u = clamp_towards_wall(&u, &wall_vel[nearest.1], &normals[nearest.1]);
                 }
-                (u, nearest.1)
+                (u, nearest.1, peak)
             })
             .collect();
+        self.peaks = new_vel.iter().filter(|v| v.2).count();
         let mut umax2 = 0.0f64;
         let mut amax2 = 0.0f64;
         let mut worst = (0.0f64, 0usize);
-        for (off, (u, wall)) in new_vel.into_iter().enumerate() {
+        for (off, (u, wall, _)) in new_vel.into_iter().enumerate() {
             let i = nb + off;
             if !u.iter().all(|v| v.is_finite()) {
                 return Err(StepError::NonFinite {
@@ -1222,6 +1288,18 @@ pub fn lattice_kernel_sum(k: &Kernel, dp: f64, vol: f64, dim2: bool) -> f64 {
 pub const VISC_TAU_MIN: f64 = 0.8;
 pub const VISC_TAU_MAX: f64 = 1.25;
 
+/// The factor on a fluid particle's Morris viscous sum: Schwaiger's τ_i, clamped, where the
+/// support is full enough to trust it (below the free surface); 1 elsewhere or with the
+/// standard Laplacian. The fluid sweep and the block force both use it, so a body's viscous
+/// reaction is what its neighbours felt.
+pub fn visc_tau_factor(schwaiger: bool, below_surface: bool, tau: f64) -> f64 {
+    if schwaiger && below_surface {
+        tau.clamp(VISC_TAU_MIN, VISC_TAU_MAX)
+    } else {
+        1.0
+    }
+}
+
 /// The AMG hierarchy for this step's matrix, or None when it cannot be built (the caller
 /// then falls back to Jacobi).
 fn build_amg(a: &CsrMatrix, dim: usize) -> Option<AmgPreconditioner> {
@@ -1343,6 +1421,10 @@ impl CpuIsph {
     }
     pub fn stage_fluid(&self) -> &FluidSweep {
         &self.fsweep
+    }
+    /// Fluid particles the last corrector treated as truncated peaks.
+    pub fn stage_peaks(&self) -> usize {
+        self.peaks
     }
     pub fn stage_u_star(&self) -> &[[f64; 3]] {
         &self.u_star

@@ -460,3 +460,110 @@ fn surface_scan_finds_a_compressed_surface_the_divergence_test_misses() {
     assert_eq!(found, n_top, "the scan missed top-row particles");
     assert_eq!(deep, 0, "the scan flagged particles inside the fluid");
 }
+
+/// The top row of a 2-D still tank, the particle of it nearest the centre column, and the
+/// row's height.
+fn top_row(s: &CpuIsph, w: f64, dp: f64) -> (Vec<usize>, usize, f64) {
+    let nb = s.p.n_bound;
+    let top = s.p.pos[nb..]
+        .iter()
+        .map(|r| r[2])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let row: Vec<usize> = (nb..s.p.len())
+        .filter(|&i| (s.p.pos[i][2] - top).abs() < 0.1 * dp)
+        .collect();
+    let off = |i: usize| (s.p.pos[i][0] - 0.5 * w).abs();
+    let centre = *row
+        .iter()
+        .min_by(|&&a, &&b| off(a).total_cmp(&off(b)))
+        .expect("a top row");
+    (row, centre, top)
+}
+
+/// The failure traced in SPHERIC Test 2 at dp = 0.02 (t = 4.19 s): a particle landing on the
+/// water, which the surface tests took for interior fluid, got the top of the impact pressure
+/// it caused, and the corrected difference gradient at that truncated peak pulled it towards
+/// the side with more neighbours, into the water, faster each step (2.9 → 11 → 39 m/s). Here
+/// the corrector alone is given that state: a particle 0.6 dp above the top row of a still
+/// tank, falling at 3 m/s, with the impact's pressure round it in the water and its top on
+/// the particle. With the air-filled gradient at truncated peaks (`CpuIsph::correct`) the water's
+/// pressure must push it back (slower out of the step than in); the plain gradient pulls it in.
+#[test]
+fn a_landing_droplet_is_pushed_back_not_pulled_in() {
+    let (w, depth, dp) = (0.3, 0.15, 0.0125);
+    let case = tank_2d(w, depth, 0.3, dp);
+    let speed = 3.0;
+    let run = |peak: bool| {
+        let mut o = IsphOptions::defaults(2);
+        o.peak_gradient = peak;
+        let mut s = CpuIsph::from_case(&case, o).0;
+        let (row, centre, top) = top_row(&s, w, dp);
+        let k = row[1];
+        // 0.6 dp above the row at r*, after the advection below.
+        let dt = 0.2 * s.kernel.h / speed;
+        s.p.pos[k] = [s.p.pos[centre][0], 0.0, top + 0.6 * dp + speed * dt];
+        s.p.vel[k] = [0.0, 0.0, -speed];
+        // Hydrostatic, plus the impact's pressure round the lander, which peaks on it.
+        let (rho0, g, impact) = (s.phys.rho0, 9.81, 3000.0);
+        let surface = top + 0.5 * dp;
+        let nb = s.p.n_bound;
+        let at = s.p.pos[k];
+        for i in nb..s.p.len() {
+            let r2: f64 = (0..3).map(|a| (s.p.pos[i][a] - at[a]).powi(2)).sum();
+            s.p.press[i] = rho0 * g * (surface - s.p.pos[i][2]).max(0.0)
+                + impact * (-r2 / (2.0 * dp * dp)).exp();
+        }
+        s.p.press[k] = 1.2 * impact;
+        s.advect(dt);
+        s.build_neighbours();
+        s.boundary_sweep();
+        s.fluid_sweep();
+        s.predict(dt);
+        s.correct(dt).expect("corrector");
+        let uz = s.p.vel[k][2];
+        eprintln!("peak rule {peak}: u_z {uz:.2} m/s (was {:.2})", -speed);
+        uz
+    };
+    let uz_plain = run(false);
+    assert!(uz_plain < -speed, "plain gradient: u_z {uz_plain}");
+    let uz = run(true);
+    assert!(uz > -speed, "with the rule: u_z {uz}");
+}
+
+/// Spray does not shield (`isph::free_surface`): on the squeezed tank of the test above,
+/// whose top row only the scan finds, a droplet 1.6 dp above the centre particle lies in that
+/// particle's umbrella; the scan must still find the particle, because the droplet's own D is
+/// spray's.
+#[test]
+fn a_droplet_above_the_surface_does_not_hide_it_from_the_scan() {
+    const DROP: f64 = 1.9;
+    let (w, depth, dp) = (0.3, 0.15, 0.0125);
+    let case = tank_2d(w, depth, 0.3, dp);
+    let o = IsphOptions::defaults(2);
+    let fs = o.fs_threshold;
+    let mut s = CpuIsph::from_case(&case, o).0;
+    squeeze_towards_floor(&mut s, dp, 0.25);
+    let (row, centre, _) = top_row(&s, w, dp);
+    let drop = row[1];
+    let [x, _, z] = s.p.pos[centre];
+    s.p.pos[drop] = [x, 0.0, z + DROP * dp];
+    let dt = s.next_dt();
+    s.advect(dt);
+    s.build_neighbours();
+    s.boundary_sweep();
+    s.fluid_sweep();
+    let h = s.kernel.h;
+    let r = [0.0, 0.0, DROP * dp];
+    let (dc, dd) = (s.div_pos()[centre], s.div_pos()[drop]);
+    eprintln!("centre D {dc:.2}, droplet D {dd:.2}");
+    assert!(
+        dc > fs,
+        "the divergence test alone finds the centre particle"
+    );
+    assert!(super::free_surface::in_umbrella(&r, &[0.0, 0.0, 1.0], h));
+    assert!(dd <= super::free_surface::spray_bound(fs));
+    assert!(
+        s.is_free_surface(centre),
+        "the droplet hid the surface from the scan"
+    );
+}

@@ -47,6 +47,7 @@ pub struct IsphOverrides {
     pub reorder_every: Option<u32>,
     pub density_source: Option<f64>,
     pub surface_scan: Option<bool>,
+    pub peak_gradient: Option<bool>,
 }
 
 impl IsphOverrides {
@@ -89,6 +90,9 @@ impl IsphOverrides {
         }
         if let Some(v) = self.surface_scan {
             o.surface_scan = v;
+        }
+        if let Some(v) = self.peak_gradient {
+            o.peak_gradient = v;
         }
     }
 }
@@ -381,6 +385,11 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
             )
         } else {
             "FreeSurfaceScan=\"off\"".to_string()
+        });
+        log.line(if opts.peak_gradient {
+            "PeakGradient=\"truncated positive peaks: air at p = 0 in the empty support\""
+        } else {
+            "PeakGradient=\"off\""
         });
         log.line(&if opts.density_source > 0.0 {
             format!(

@@ -72,9 +72,12 @@ pub(super) struct Params {
     pub(super) rl: [f32; 3],
     /// The source's Δt² ([`crate::isph::step::density_source_dt2`]), set with each assembly.
     pub(super) dens_dt2: f32,
-    /// Marrone et al.'s surface scan on (IsphOptions::surface_scan); the rest pads the row.
+    /// Marrone et al.'s surface scan on (IsphOptions::surface_scan), and its spray bound on D.
     pub(super) scan: u32,
-    pub(super) _pad: [u32; 3],
+    pub(super) spray: f32,
+    /// The truncated-peak pressure gradient on (IsphOptions::peak_gradient); then padding.
+    pub(super) peak: u32,
+    pub(super) _pad: u32,
 }
 
 /// `struct Pos` of the shaders: f32 offset in the cell, integer cell.
@@ -278,7 +281,9 @@ pub(super) fn make_params(
         rl,
         dens_dt2: 0.0,
         scan: o.surface_scan as u32,
-        _pad: [0; 3],
+        spray: crate::isph::free_surface::spray_bound(o.fs_threshold) as f32,
+        peak: o.peak_gradient as u32,
+        _pad: 0,
     }
 }
 

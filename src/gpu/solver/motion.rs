@@ -103,7 +103,7 @@ impl GpuIsph {
         let out = gm.out.as_ref().expect("allocated above");
         let b = &self.b;
         let mut enc = self.encoder();
-        let bufs: [&dyn Bindable; 8] = [
+        let bufs: [&dyn Bindable; 9] = [
             &b.params,
             &b.pos_s,
             &b.vel,
@@ -112,6 +112,7 @@ impl GpuIsph {
             &b.row_start,
             &b.cols,
             out,
+            &b.fsw,
         ];
         dispatch(
             &self.dev,

@@ -97,11 +97,12 @@ impl GpuIsph {
                     [o.l0[0], o.l0[1], o.l0[2], o.l0[3], o.l1[0], o.l1[1]].map(|x| x as f64)
                 })
                 .collect(),
-            corrected: f.iter().map(|o| o.sg[3] != 0.0).collect(),
+            corrected: f.iter().map(|o| o.sg[3] as u32 & 1 != 0).collect(),
             a_visc: f.iter().map(|o| v3(&o.av)).collect(),
             grad_sum: f.iter().map(|o| v3(&o.sg)).collect(),
             tau: f.iter().map(|o| o.l1[3] as f64).collect(),
             scanned_surface: f.iter().map(|o| o.av[3] != 0.0).collect(),
+            truncated: f.iter().map(|o| o.sg[3] as u32 & 2 != 0).collect(),
         })
     }
 

@@ -127,7 +127,7 @@ impl Stages {
             cell_sort: m!("cell_sort.wgsl", "main"),
             neighbours: m!("neighbours.wgsl", "count", "fill"),
             bsweep: m!("boundary_sweep.wgsl", "main"),
-            fsweep: m!("fluid_sweep.wgsl", "main"),
+            fsweep: m!("fluid_sweep.wgsl", "main", "scan"),
             predict: m!("predict.wgsl", "main"),
             assemble: m!("assemble_ppe.wgsl", "main"),
             bicg: m!(
@@ -304,7 +304,8 @@ impl GpuIsph {
         self.submit(enc);
     }
 
-    /// Stage 1c: D, M → L, viscous acceleration, Schwaiger's S and τ.
+    /// Stage 1c: D, M → L, viscous acceleration, Schwaiger's S and τ; then the surface scan,
+    /// which needs every neighbour's D.
     pub fn fluid_sweep(&mut self) {
         let b = &self.b;
         let mut enc = self.encoder();
@@ -318,14 +319,16 @@ impl GpuIsph {
             &b.fsw,
             &b.wet,
         ];
-        dispatch(
-            &self.dev,
-            &mut enc,
-            &self.st.fsweep,
-            "main",
-            bufs,
-            groups(self.n()),
-        );
+        for entry in ["main", "scan"] {
+            dispatch(
+                &self.dev,
+                &mut enc,
+                &self.st.fsweep,
+                entry,
+                bufs,
+                groups(self.n()),
+            );
+        }
         self.submit(enc);
     }
 
