@@ -5,7 +5,8 @@
 // With the wall clamp (spec §4.8), u^{n+1} and the position update's mean velocity lose their
 // component towards the nearest wall particle within dp (its static normal, its velocity).
 // And the step statistics (atomics on f32 bit patterns: for x ≥ 0 the u32 order is the f32
-// order, NaN sorts above +inf): max |u|², max |Δu|², free-surface and uncorrected counts.
+// order, NaN sorts above +inf): max |u|², max |Δu|², free-surface and uncorrected counts, and
+// in stats[5] the truncated peaks.
 @group(0) @binding(1) var<storage, read> pos_s: array<Pos>;
 @group(0) @binding(2) var<storage, read> ustar: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read> fsw: array<FluidOut>;
@@ -59,7 +60,10 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         gp = vec3<f32>(fi.l0.x * gp.x + fi.l0.y * gp.y + fi.l0.z * gp.z,
                        fi.l0.y * gp.x + fi.l0.w * gp.y + fi.l1.x * gp.z,
                        fi.l0.z * gp.x + fi.l1.x * gp.y + fi.l1.y * gp.z);
-        if (P.peak != 0u && P.enclosed == 0u && truncated(fi) && p0 > pmax) { gp = g_air; }
+        if (P.peak != 0u && P.enclosed == 0u && truncated(fi) && p0 > pmax) {
+            gp = g_air;
+            atomicAdd(&stats[5], 1u);   // rare: one atomic per peak (stats[4] is finish.wgsl's)
+        }
         let g = vec3<f32>(P.gx, P.gy, P.gz);
         var u = ustar[i].xyz - P.dt * (gp / P.rho0 - g);
         let un = vel[i].xyz;

@@ -7,10 +7,11 @@
 //! and their own PPE rows drove them to 9.8 m/s (docs/validation.md, "Rolling tank, ISPH
 //! against the WCSPH mode"; `tools/rolling_tank.sh 0.006 6 -isph_fsscan:0` shows it). The
 //! explosion guard (50 √(gH) = 45 m/s) would end the run with an error, so reaching 6 s is the
-//! check; the bound on the largest fluid speed, 20 m/s, is twice the breaking bore's largest
-//! jet measured with the scan (9.7 m/s at 6.4 s in the 8 s run; 5.8 m/s before 6 s), far above
-//! the bore itself (≈ √(g h) = 1 m/s) and far below the guard, so a run that only just
-//! escapes the guard fails it too.
+//! check. With the scan alone the breaking bore still threw jets of spray (5.8 m/s before 6 s,
+//! 9.7 m/s at 6.4 s in the 8 s run); since spray stopped shielding surface particles and
+//! truncated peaks take the air-filled gradient (docs/decisions.md "Spray landing on the
+//! water") the largest speed is 2.21 m/s. The bound, 5 m/s, is 2.3× that and five times the
+//! bore's own speed (≈ √(g h) = 1 m/s), and the jets of the scan alone exceed it.
 
 use std::path::PathBuf;
 
@@ -48,6 +49,27 @@ fn rolled_tank_runs_through_the_wall_run_ups() {
         .filter_map(|l| l.split(';').nth(col)?.trim().parse::<f64>().ok())
         .fold(0.0f64, f64::max);
     eprintln!("rolled tank to {tmax} s: largest fluid speed {vmax:.2} m/s");
-    assert!(vmax < 20.0, "largest fluid speed {vmax:.2} m/s");
+    assert!(vmax < 5.0, "largest fluid speed {vmax:.2} m/s");
+
+    // The breaking bore lands spray on the water: the truncated-peak gradient
+    // (`CpuIsph::correct`) must have acted, and RunSteps.csv and Run.out must agree on how often.
+    let col = header
+        .iter()
+        .position(|h| *h == "TruncatedPeaks")
+        .expect("a TruncatedPeaks column");
+    let peaks: u64 = steps
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(';').nth(col)?.trim().parse::<u64>().ok())
+        .sum();
+    let run_out = std::fs::read_to_string(out.join("Run.out")).expect("Run.out");
+    let logged = run_out
+        .lines()
+        .find_map(|l| l.strip_prefix("Truncated peaks (particle-steps).....: "))
+        .expect("the Run.out line")
+        .replace(',', "");
+    eprintln!("truncated peaks: {peaks} particle-steps");
+    assert!(peaks > 0, "the rule never acted in a breaking bore");
+    assert_eq!(logged.trim().parse::<u64>().ok(), Some(peaks));
     let _ = std::fs::remove_dir_all(&out);
 }

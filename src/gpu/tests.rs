@@ -120,8 +120,9 @@ struct Diffs {
     gpu_iters: usize,
     vel: f64,
     pos_end: f64,
-    /// Fluid particles the CPU corrector treated as truncated peaks.
+    /// Fluid particles the CPU and the GPU corrector treated as truncated peaks.
     peaks: usize,
+    gpu_peaks: usize,
     /// Particles with a wall at r² within rounding of the clamp reach dp² (see step_both).
     ambiguous: usize,
     /// Their velocity difference relative to their speed (≤ 1: the clamp removes at most
@@ -262,7 +263,7 @@ fn step_both(cpu: &mut CpuIsph, gpu: &mut GpuIsph, dt: f64) -> Diffs {
         .collect();
     df.ambiguous = ambiguous.iter().filter(|a| **a).count();
     cpu.correct(dt).expect("cpu corrector");
-    gpu.correct(dt).expect("gpu corrector");
+    df.gpu_peaks = gpu.correct(dt).expect("gpu corrector").n_peaks;
     df.peaks = cpu.stage_peaks();
     let shifting = !matches!(cpu.opts.shift, ShiftForm::None);
     if shifting {
@@ -1069,6 +1070,10 @@ fn gpu_stage_parity_landing_jet() {
         let df = step_both(&mut cpu, &mut gpu, dt);
         eprintln!("{name} step {k}: {} truncated peaks", df.peaks);
         check(&df, &format!("{name} step {k}"));
+        assert_eq!(
+            df.gpu_peaks, df.peaks,
+            "step {k}: the GPU counted other peaks"
+        );
         peaks += df.peaks;
     }
     assert!(peaks > 0, "no truncated peak: the case tests nothing");

@@ -51,6 +51,8 @@ pub struct StepReport {
     pub ppe: Option<SolveStats>,
     pub n_free_surface: usize,
     pub n_uncorrected: usize,
+    /// Fluid particles whose pressure gradient was the truncated peak's ([`CpuIsph::correct`]).
+    pub n_peaks: usize,
     pub max_speed: f64,
     pub max_accel: f64,
     /// Ids, positions and velocities of fluid particles excluded in this step.
@@ -293,6 +295,7 @@ impl CpuIsph {
         let (umax, amax) = self.correct(dt)?;
         rep.max_speed = umax;
         rep.max_accel = amax;
+        rep.n_peaks = self.peaks;
         self.last_accel = amax;
         let t5 = Instant::now();
         if !matches!(self.opts.shift, super::options::ShiftForm::None) {

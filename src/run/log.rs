@@ -66,7 +66,8 @@ impl StepsCsv {
         writeln!(
             out,
             "Step;Time [s];Dt [s];PpeIters;PpeResidual;FreeSurface;MaxSpeed [m/s];StepRuntime [s];\
-             Neighbours [s];Sweeps [s];Assemble [s];Solve [s];Correct [s];Shift [s]"
+             Neighbours [s];Sweeps [s];Assemble [s];Solve [s];Correct [s];Shift [s];\
+             TruncatedPeaks"
         )?;
         Ok(StepsCsv { out })
     }
@@ -80,6 +81,7 @@ impl StepsCsv {
         iters: usize,
         res: f64,
         nfs: usize,
+        peaks: usize,
         umax: f64,
         secs: f64,
         st: &StageTimes,
@@ -87,7 +89,7 @@ impl StepsCsv {
         let _ = writeln!(
             self.out,
             "{step};{time:.9};{dt:.6e};{iters};{res:.3e};{nfs};{umax:.6};{secs:.6};\
-             {:.6};{:.6};{:.6};{:.6};{:.6};{:.6}",
+             {:.6};{:.6};{:.6};{:.6};{:.6};{:.6};{peaks}",
             st.neighbours, st.sweeps, st.assemble, st.solve, st.correct, st.shift
         );
     }

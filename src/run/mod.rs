@@ -167,6 +167,8 @@ pub struct RunSummary {
     pub wall_seconds: f64,
     pub particles_out: u64,
     pub ppe_iterations: u64,
+    /// Particle-steps whose pressure gradient was the truncated peak's (`CpuIsph::correct`).
+    pub truncated_peaks: u64,
     pub n_fluid: usize,
     pub n_bound: usize,
     pub n_dummies: usize,
@@ -524,6 +526,7 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
                     .unwrap_or((0, 0.0));
                 summary.steps += 1;
                 summary.ppe_iterations += iters as u64;
+                summary.truncated_peaks += rep.n_peaks as u64;
                 part_iters += iters as u64;
                 stats.steps += 1;
                 stats.nsteps_part += 1;
@@ -537,6 +540,7 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
                     iters,
                     res,
                     rep.n_free_surface,
+                    rep.n_peaks,
                     rep.max_speed,
                     t0.elapsed().as_secs_f64(),
                     &rep.timings,
@@ -745,6 +749,12 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
         "PPE iterations per step (mean)........: {:.2}",
         summary.ppe_iterations as f64 / summary.steps.max(1) as f64
     ));
+    if !cfg.wcsph {
+        log.line(&format!(
+            "Truncated peaks (particle-steps).....: {}",
+            thousands(summary.truncated_peaks)
+        ));
+    }
     if let Some(s) = solver.preconditioner_setups() {
         log.line(&format!("GPU AMG set-ups.......................: {s}"));
     }

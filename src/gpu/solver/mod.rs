@@ -452,6 +452,7 @@ impl GpuIsph {
         rep.max_accel = c.amax;
         rep.n_free_surface = c.n_free_surface;
         rep.n_uncorrected = c.n_uncorrected;
+        rep.n_peaks = c.n_peaks;
         let t5 = Instant::now();
         let shifting = !matches!(self.opts.shift, ShiftForm::None);
         if shifting {
@@ -505,4 +506,5 @@ pub struct CorrectStats {
     pub amax: f64,
     pub n_free_surface: usize,
     pub n_uncorrected: usize,
+    pub n_peaks: usize,
 }

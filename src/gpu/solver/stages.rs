@@ -436,6 +436,7 @@ impl GpuIsph {
             amax,
             n_free_surface: s[2] as usize,
             n_uncorrected: s[3] as usize,
+            n_peaks: s[5] as usize,
         })
     }
 
