@@ -242,3 +242,54 @@ fn periodic_run_writes_peri_mode_and_wcsph_refuses_it() {
     assert!(err.to_string().contains("periodic"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The viscous force of the fluid on a wall, as `BlockForces.csv` reports it for a moving body
+/// (`CpuIsph::block_forces`), checked where the answer is exact: in steady Poiseuille flow the
+/// walls carry the whole body force, Σ F_v,x = n_fluid m_f F. The case's two walls become one
+/// body with a motion of zero velocity (the only change to the Def). At t = 1 s the slowest
+/// transient is down by e^(−π²) = 5e-5. Measured: 0.954 of the exact force at 20 across and
+/// 0.976 at 40 (2 s, by hand), a first-order convergence; 0.919 at 20 across when the body's
+/// viscous sum leaves out the fluid's τ factor (`step::visc_tau_factor`, the fix of
+/// 2026-12-15). The bound, 6 %, passes the first and fails the second; the flow is laminar and
+/// steady, so the figure does not drift with the platform. (SPHERIC Test 6's viscous part is
+/// 30 % low, docs/validation.md: whatever that is, it is not this sum on a flat wall.)
+#[test]
+fn poiseuille_walls_carry_the_body_force() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let def =
+        std::fs::read_to_string(root.join("examples_dsph/03_Poiseuille/CasePoiseuille_Def.xml"))
+            .expect("the Def");
+    let walls = "<setmkbound mk=\"0\" />";
+    assert_eq!(def.matches(walls).count(), 1);
+    let def = def.replace(walls, "<setmkbound mk=\"1\" />").replace(
+        "</casedef>",
+        "<motion><objreal ref=\"1\"><begin mov=\"1\" start=\"0\" />\
+         <mvrect id=\"1\" duration=\"100\"><vel x=\"0\" y=\"0\" z=\"0\" /></mvrect>\
+         </objreal></motion></casedef>",
+    );
+    let dir = std::env::temp_dir().join(format!("isph_pois_walls_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("Walls_Def.xml"), def).unwrap();
+    let (path, _) = isph::cli::gencase::generate_case(&dir.join("Walls_Def.xml"), Some(5e-5), &dir)
+        .expect("gencase");
+    let case = Case::load(&path).expect("load");
+    let mut cfg = isph::run::RunConfig::new(&path, &dir.join("out"));
+    cfg.quiet = true;
+    cfg.progress = false;
+    cfg.tmax = Some(1.0);
+    cfg.tout = Some(0.5);
+    let s = isph::run::run(&cfg).expect("run");
+    let csv = std::fs::read_to_string(dir.join("out/BlockForces.csv")).expect("BlockForces.csv");
+    let head: Vec<&str> = csv.lines().next().unwrap().split(';').collect();
+    let col = head.iter().position(|h| h.starts_with("Fvx")).expect("Fvx");
+    let last = csv.lines().last().unwrap();
+    let fv: f64 = last.split(';').nth(col).unwrap().parse().unwrap();
+    let exact = s.n_fluid as f64 * case.massfluid * F;
+    eprintln!(
+        "walls' viscous force {fv:.4e} N against n m F = {exact:.4e} N: {:.4}",
+        fv / exact
+    );
+    assert!((fv / exact - 1.0).abs() < 0.06, "{fv} against {exact}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
