@@ -530,10 +530,12 @@ fn a_landing_droplet_is_pushed_back_not_pulled_in() {
     assert!(uz > -speed, "with the rule: u_z {uz}");
 }
 
-/// Spray does not shield (`isph::free_surface`): on the squeezed tank of the test above,
-/// whose top row only the scan finds, a droplet 1.6 dp above the centre particle lies in that
-/// particle's umbrella; the scan must still find the particle, because the droplet's own D is
-/// spray's.
+/// Spray does not shield (`isph::free_surface`): on the squeezed tank of
+/// `surface_scan_finds_a_compressed_surface_the_divergence_test_misses`, whose top row only the
+/// scan finds, a droplet 1.9 dp above the centre particle lies in that particle's umbrella; the
+/// scan must still find the particle, because the droplet's own D is spray's. (At 1.6 dp, as in
+/// the traced event, the droplet fills M enough that λ_min > 0.75 and the particle is no scan
+/// candidate at all.)
 #[test]
 fn a_droplet_above_the_surface_does_not_hide_it_from_the_scan() {
     const DROP: f64 = 1.9;
