@@ -37,6 +37,15 @@ struct FluidOut { l0: vec4<f32>, l1: vec4<f32>, sg: vec4<f32>, av: vec4<f32> };
 fn corrected(f: FluidOut) -> bool { return (u32(f.sg.w) & 1u) != 0u; }
 fn truncated(f: FluidOut) -> bool { return (u32(f.sg.w) & 2u) != 0u; }
 
+// The factor on a fluid particle's viscous sum (isph::step::visc_tau_factor): τ clamped below
+// the free surface with the Schwaiger Laplacian, else 1.
+fn visc_tau_factor(dv: f32, scanned_surface: bool, tau: f32) -> f32 {
+    if (P.schwaiger != 0u && dv > P.fs_thr && !scanned_surface) {
+        return clamp(tau, VISC_TAU_MIN, VISC_TAU_MAX);
+    }
+    return 1.0;
+}
+
 // A Dirichlet (p = 0) particle: D_i ≤ FS or found by the umbrella scan, never in an enclosed
 // flow (CpuIsph::is_free_surface).
 fn is_surface(f: FluidOut) -> bool {

@@ -35,6 +35,8 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         let pi = pos_s[i];
         let p0 = press[i];
         var gp = vec3<f32>(0.0);
+        // The truncated peak's sums, only where one is possible (CpuIsph::correct).
+        let may_peak = P.peak != 0u && P.enclosed == 0u && truncated(fi) && p0 > 0.0;
         var g_air = vec3<f32>(0.0);
         var pmax = 0.0;
         var near2 = P.clamp2;
@@ -54,13 +56,15 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             if (r2 >= P.support2 || r2 < 1e-18) { continue; }
             let c = vol(j) * kfp(sqrt(r2));
             gp += c * (press[j] - p0) * d;
-            g_air += c * press[j] * d;
-            pmax = max(pmax, press[j]);
+            if (may_peak) {
+                g_air += c * press[j] * d;
+                pmax = max(pmax, press[j]);
+            }
         }
         gp = vec3<f32>(fi.l0.x * gp.x + fi.l0.y * gp.y + fi.l0.z * gp.z,
                        fi.l0.y * gp.x + fi.l0.w * gp.y + fi.l1.x * gp.z,
                        fi.l0.z * gp.x + fi.l1.x * gp.y + fi.l1.y * gp.z);
-        if (P.peak != 0u && P.enclosed == 0u && truncated(fi) && p0 > pmax) {
+        if (may_peak && p0 > pmax) {
             gp = g_air;
             atomicAdd(&stats[5], 1u);   // rare: one atomic per peak (stats[4] is finish.wgsl's)
         }

@@ -164,11 +164,6 @@ fn scan(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             if (empty) { surf = 1.0; }
         }
     }
-    // The Schwaiger normalisation also makes the viscous Laplacian exact for quadratic fields
-    // (below the free surface, bounded as in CpuIsph::fluid_sweep).
-    var av = fi.av.xyz;
-    if (P.schwaiger != 0u && dv > P.fs_thr && surf == 0.0) {
-        av *= clamp(fi.l1.w, VISC_TAU_MIN, VISC_TAU_MAX);
-    }
-    fsw[i].av = vec4<f32>(av, surf);
+    let t = visc_tau_factor(dv, surf != 0.0, fi.l1.w);
+    fsw[i].av = vec4<f32>(fi.av.xyz * t, surf);
 }

@@ -43,10 +43,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         }
         if (P.nu_b > 0.0) {
             let fo = fsw[f];
-            var t = 1.0;
-            if (P.schwaiger != 0u && fo.l1.z > P.fs_thr && fo.av.w == 0.0) {
-                t = clamp(fo.l1.w, VISC_TAU_MIN, VISC_TAU_MAX);
-            }
+            let t = visc_tau_factor(fo.l1.z, fo.av.w != 0.0, fo.l1.w);
             let c = 2.0 * P.nu_b * P.vol_b * fp * r2 / (r2 + P.eta2) * t;
             fv_sum -= m_f * c * (vel[f].xyz - sb.xyz);
         }

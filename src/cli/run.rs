@@ -132,6 +132,15 @@ fn num(o: &Opt, i: usize) -> Result<f64, String> {
         .ok_or_else(|| format!("Option '{}': a number was expected.", o.text))
 }
 
+/// A `:0|1` switch; the bare option means on.
+fn on_off(o: &Opt) -> Result<bool, String> {
+    match o.arg(0).unwrap_or("1") {
+        "1" => Ok(true),
+        "0" => Ok(false),
+        _ => Err(format!("Option '{}': expected 0 or 1.", o.text)),
+    }
+}
+
 fn nonneg(o: &Opt) -> Result<f64, String> {
     match num(o, 0)? {
         v if v >= 0.0 && v.is_finite() => Ok(v),
@@ -285,20 +294,8 @@ pub fn parse(argv: &[String]) -> Result<Parsed, String> {
                 }
                 cfg.isph.density_source = Some(a);
             }
-            "isph_fsscan" => {
-                cfg.isph.surface_scan = Some(match o.arg(0).unwrap_or("1") {
-                    "1" => true,
-                    "0" => false,
-                    _ => return Err(format!("Option '{}': expected 0 or 1.", o.text)),
-                })
-            }
-            "isph_peakgrad" => {
-                cfg.isph.peak_gradient = Some(match o.arg(0).unwrap_or("1") {
-                    "1" => true,
-                    "0" => false,
-                    _ => return Err(format!("Option '{}': expected 0 or 1.", o.text)),
-                })
-            }
+            "isph_fsscan" => cfg.isph.surface_scan = Some(on_off(&o)?),
+            "isph_peakgrad" => cfg.isph.peak_gradient = Some(on_off(&o)?),
             "isph_shift" => {
                 cfg.isph.shift = Some(match o.arg(0).unwrap_or("").to_ascii_lowercase().as_str() {
                     "none" | "0" => ShiftForm::None,

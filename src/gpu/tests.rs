@@ -1041,13 +1041,7 @@ fn gpu_stage_parity_landing_jet() {
     o.reorder_every = 0;
     let mut cpu = CpuIsph::from_case(&case, o).0;
     let dp = case.dp;
-    let nb = cpu.p.n_bound;
-    let top = (nb..cpu.p.len())
-        .map(|i| cpu.p.pos[i][2])
-        .fold(f64::NEG_INFINITY, f64::max);
-    let row: Vec<usize> = (nb..cpu.p.len())
-        .filter(|&i| (cpu.p.pos[i][2] - top).abs() < 0.1 * dp)
-        .collect();
+    let (row, _, top) = crate::isph::tests::top_row(&cpu, 0.4, dp);
     let x = cpu.p.pos[row[row.len() / 2]][0];
     for (k, &i) in row[..12].iter().enumerate() {
         let (c, r) = ((k % 3) as f64 - 1.0, (k / 3) as f64);

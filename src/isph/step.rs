@@ -444,23 +444,22 @@ impl CpuIsph {
         let per = self.phys.periodic;
         let nl = &self.nl;
         let pf = &self.pair_fp;
-        let schwaiger_visc = self.opts.laplacian == Laplacian::Schwaiger;
         let fs_thr = self.opts.fs_threshold;
         let scan = self.opts.surface_scan && !self.enclosed;
         let h = k.h;
         let this = &*self;
-        // (D, L, corrected, a_visc, S, τ, outward normal if a scan candidate, support cut by
-        // the surface) per fluid particle.
-        type SweepRow = (
-            f64,
-            Sym3,
-            bool,
-            [f64; 3],
-            [f64; 3],
-            f64,
-            Option<[f64; 3]>,
-            bool,
-        );
+        /// One fluid particle's sums, before the scan (which needs every particle's D).
+        struct SweepRow {
+            d: f64,
+            l: Sym3,
+            ok: bool,
+            av: [f64; 3],
+            sg: [f64; 3],
+            tau: f64,
+            /// The outward normal, for a scan candidate.
+            normal: Option<[f64; 3]>,
+            truncated: bool,
+        }
         let results: Vec<SweepRow> = (nb..n)
             .into_par_iter()
             .map(|i| {
@@ -502,7 +501,7 @@ impl CpuIsph {
                 }
                 let (l, ok) = correction::invert(&m, dim2);
                 let truncated = free_surface::lambda_min(&m, dim2) <= free_surface::SCAN_LAMBDA;
-                let candidate = (scan && d > fs_thr && truncated)
+                let normal = (scan && d > fs_thr && truncated)
                     .then(|| free_surface::outward_normal(&l, &sg, dim2))
                     .flatten();
                 // Schwaiger (2008) normalisation: τ = −(1/d) Σ_c 1/(Σ_j V_j F_ij r_c²).
@@ -512,7 +511,16 @@ impl CpuIsph {
                     .map(|&a| if fr2[a] < 0.0 { 1.0 / fr2[a] } else { -1.0 })
                     .sum::<f64>()
                     / axes.len() as f64;
-                (d, l, ok, av, sg, tau, candidate, truncated)
+                SweepRow {
+                    d,
+                    l,
+                    ok,
+                    av,
+                    sg,
+                    tau,
+                    normal,
+                    truncated,
+                }
             })
             .collect();
         // The umbrella scan needs every neighbour's D: spray (D_j below the spray bound) does
@@ -523,7 +531,7 @@ impl CpuIsph {
             .enumerate()
             .map(|(off, row)| {
                 let i = nb + off;
-                let Some(nrm) = row.6 else {
+                let Some(nrm) = row.normal else {
                     return false;
                 };
                 // Fluid that is no spray and wet walls, the neighbours D counts (a wall
@@ -534,7 +542,7 @@ impl CpuIsph {
                     let rji = per.rij(&pos[j], &pos[i]);
                     let counts = j != i
                         && if j >= nb {
-                            results[j - nb].0 > spray
+                            results[j - nb].d > spray
                         } else {
                             this.bsweep.active[j]
                         };
@@ -552,29 +560,17 @@ impl CpuIsph {
         fs.tau.resize(n, 1.0);
         fs.scanned_surface.resize(n, false);
         fs.truncated.resize(n, false);
-        for (off, ((d, l, ok, mut av, sg, tau, _, truncated), surface)) in
-            results.into_iter().zip(surface).enumerate()
-        {
+        for (off, (row, surface)) in results.into_iter().zip(surface).enumerate() {
             let i = nb + off;
-            // The same normalisation makes the Morris viscous Laplacian exact for
-            // quadratic fields on full supports: without it the lattice moment
-            // Σ V F r_c² ≠ −1 weakens the viscosity by ≈ 4 % at h = 1.3 dp (Poiseuille
-            // centre-line speed 4 % high at every resolution, docs/decisions.md). Only
-            // below the free surface and bounded: on truncated supports τ grows without
-            // limit (a splash particle with few neighbours), which made the dam break
-            // explode at t = 1.94 s.
-            let t = visc_tau_factor(schwaiger_visc, d > fs_thr && !surface, tau);
-            for v in av.iter_mut() {
-                *v *= t;
-            }
+            let t = visc_tau_factor(&self.opts, row.d, surface, row.tau);
+            fs.a_visc[i] = row.av.map(|v| v * t);
             fs.scanned_surface[i] = surface;
-            fs.truncated[i] = truncated;
-            fs.grad_sum[i] = sg;
-            fs.tau[i] = tau;
-            fs.div_pos[i] = d;
-            fs.lmat[i] = l;
-            fs.corrected[i] = ok;
-            fs.a_visc[i] = av;
+            fs.truncated[i] = row.truncated;
+            fs.grad_sum[i] = row.sg;
+            fs.tau[i] = row.tau;
+            fs.div_pos[i] = row.d;
+            fs.lmat[i] = row.l;
+            fs.corrected[i] = row.ok;
         }
     }
 
@@ -927,9 +923,12 @@ impl CpuIsph {
             .fold(zero, |mut acc, i| {
                 let ui = self.p.vel[i];
                 let fsw = &self.fsweep;
-                let below = fsw.div_pos[i] > self.opts.fs_threshold && !fsw.scanned_surface[i];
-                let schwaiger = self.opts.laplacian == Laplacian::Schwaiger;
-                let visc_scale = visc_tau_factor(schwaiger, below, fsw.tau[i]);
+                let visc_scale = visc_tau_factor(
+                    &self.opts,
+                    fsw.div_pos[i],
+                    fsw.scanned_surface[i],
+                    fsw.tau[i],
+                );
                 for &j in self.nl.of(i) {
                     let j = j as usize;
                     if j >= nb {
@@ -1023,8 +1022,9 @@ impl CpuIsph {
             .map(|i| {
                 let l = &fs.lmat[i];
                 let mut gp = [0.0; 3];
-                // Σ_j V_j p_j ∇W_ij and the neighbours' highest pressure (at least 0): the
-                // gradient of a truncated peak (below).
+                // Σ_j V_j p_j ∇W_ij and the neighbours' highest pressure, summed only where
+                // a truncated peak is possible: the gradient of that peak (below).
+                let may_peak = peak_rule && fs.truncated[i] && press[i] > 0.0;
                 let mut g_air = [0.0; 3];
                 let mut pmax = 0.0f64;
                 let mut nearest = (clamp2, usize::MAX);
@@ -1047,14 +1047,18 @@ impl CpuIsph {
                     }
                     let vj = if j < nb { vb } else { vf };
                     let c = vj * (press[j] - press[i]) * fp;
-                    let ca = vj * press[j] * fp;
-                    pmax = pmax.max(press[j]);
                     for a in 0..3 {
                         gp[a] += c * rij[a];
-                        g_air[a] += ca * rij[a];
+                    }
+                    if may_peak {
+                        let ca = vj * press[j] * fp;
+                        pmax = pmax.max(press[j]);
+                        for a in 0..3 {
+                            g_air[a] += ca * rij[a];
+                        }
                     }
                 }
-                let peak = peak_rule && fs.truncated[i] && press[i] > pmax;
+                let peak = may_peak && press[i] > pmax;
                 let gp = if peak {
                     g_air
                 } else {
@@ -1291,12 +1295,19 @@ pub fn lattice_kernel_sum(k: &Kernel, dp: f64, vol: f64, dim2: bool) -> f64 {
 pub const VISC_TAU_MIN: f64 = 0.8;
 pub const VISC_TAU_MAX: f64 = 1.25;
 
-/// The factor on a fluid particle's Morris viscous sum: Schwaiger's τ_i, clamped, where the
-/// support is full enough to trust it (below the free surface); 1 elsewhere or with the
-/// standard Laplacian. The fluid sweep and the block force both use it, so a body's viscous
-/// reaction is what its neighbours felt.
-pub fn visc_tau_factor(schwaiger: bool, below_surface: bool, tau: f64) -> f64 {
-    if schwaiger && below_surface {
+/// The factor on a fluid particle's Morris viscous sum, given its position divergence `d`,
+/// its scan flag and Schwaiger's τ_i. The fluid sweep and the block force both use it, so a
+/// body's viscous reaction is what its neighbours felt (the GPU's twin: `visc_tau_factor` in
+/// shaders/common.wgsl).
+///
+/// The normalisation makes the Morris viscous Laplacian exact for quadratic fields on full
+/// supports: without it the lattice moment Σ V F r_c² ≠ −1 weakens the viscosity by ≈ 4 % at
+/// h = 1.3 dp (Poiseuille centre-line speed 4 % high at every resolution, docs/decisions.md).
+/// Only below the free surface and bounded: on truncated supports τ grows without limit (a
+/// splash particle with few neighbours), which made the dam break explode at t = 1.94 s.
+pub fn visc_tau_factor(opts: &IsphOptions, d: f64, scanned_surface: bool, tau: f64) -> f64 {
+    let below = d > opts.fs_threshold && !scanned_surface;
+    if opts.laplacian == Laplacian::Schwaiger && below {
         tau.clamp(VISC_TAU_MIN, VISC_TAU_MAX)
     } else {
         1.0

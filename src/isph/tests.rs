@@ -463,7 +463,7 @@ fn surface_scan_finds_a_compressed_surface_the_divergence_test_misses() {
 
 /// The top row of a 2-D still tank, the particle of it nearest the centre column, and the
 /// row's height.
-fn top_row(s: &CpuIsph, w: f64, dp: f64) -> (Vec<usize>, usize, f64) {
+pub(crate) fn top_row(s: &CpuIsph, w: f64, dp: f64) -> (Vec<usize>, usize, f64) {
     let nb = s.p.n_bound;
     let top = s.p.pos[nb..]
         .iter()
