@@ -293,3 +293,84 @@ fn poiseuille_walls_carry_the_body_force() {
     assert!((fv / exact - 1.0).abs() < 0.06, "{fv} against {exact}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Stokes' first problem on the same channel: the fluid starts at U along x between walls at
+/// rest (no body force), and each wall's shear is ρ U √(ν/(π t)) while the two boundary layers,
+/// of thickness √(νt), stay apart. It checks the wall's viscous force where the velocity
+/// profile is curved and changing, as at a body that starts to move (SPHERIC Test 6), not only
+/// the steady balance above. The Def's changes: gravity off, the fluid's initial velocity, and
+/// the walls a body of zero velocity. At t = 0.01 s, √(νt) = 4 dp at 40 particles across and the
+/// layers' overlap at the centre line is erfc(L/(4√(νt))) = 4e-4. Measured: 0.989 of the exact
+/// force at t = 0.005 s and 0.983 at 0.01 s (0.972 and 0.975 with `SlipMode=1`, the walls
+/// carrying their own velocity: the fluid's near-wall profile adapts, so this checks the
+/// force sum and the viscosity, not the choice of mirror). The bound, 6 %, is the steady
+/// test's above.
+#[test]
+fn stokes_first_problem_wall_shear() {
+    const U: f64 = 1e-4;
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let def =
+        std::fs::read_to_string(root.join("examples_dsph/03_Poiseuille/CasePoiseuille_Def.xml"))
+            .expect("the Def");
+    let walls = "<setmkbound mk=\"0\" />";
+    let gravity = "<gravity x=\"2e-4\"";
+    assert_eq!(def.matches(walls).count(), 1);
+    assert_eq!(def.matches(gravity).count(), 1);
+    let def = def
+        .replace(walls, "<setmkbound mk=\"1\" />")
+        .replace(gravity, "<gravity x=\"0\"")
+        .replace(
+            "</casedef>",
+            &format!(
+                "<initials><velocity mkfluid=\"0\" x=\"{U}\" y=\"0\" z=\"0\" /></initials>\
+                 <motion><objreal ref=\"1\"><begin mov=\"1\" start=\"0\" />\
+                 <mvrect id=\"1\" duration=\"100\"><vel x=\"0\" y=\"0\" z=\"0\" /></mvrect>\
+                 </objreal></motion></casedef>"
+            ),
+        );
+    let dir = std::env::temp_dir().join(format!("isph_stokes1_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("Stokes_Def.xml"), def).unwrap();
+    let dp = 2.5e-5;
+    let (path, _) = isph::cli::gencase::generate_case(&dir.join("Stokes_Def.xml"), Some(dp), &dir)
+        .expect("gencase");
+    let case = Case::load(&path).expect("load");
+    let per = case.periodic();
+    assert!(per.axis[0], "periodic in x");
+    let lx = per.max[0] - per.min[0];
+    let mut cfg = isph::run::RunConfig::new(&path, &dir.join("out"));
+    cfg.quiet = true;
+    cfg.progress = false;
+    cfg.tmax = Some(0.01);
+    cfg.tout = Some(0.005);
+    isph::run::run(&cfg).expect("run");
+    let csv = std::fs::read_to_string(dir.join("out/BlockForces.csv")).expect("BlockForces.csv");
+    let head: Vec<&str> = csv.lines().next().unwrap().split(';').collect();
+    let col = head.iter().position(|h| h.starts_with("Fvx")).expect("Fvx");
+    let rows: Vec<(f64, f64)> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<&str> = l.split(';').collect();
+            (v[0].parse().unwrap(), v[col].parse().unwrap())
+        })
+        .collect();
+    for t in [0.005, 0.01] {
+        let &(tr, fv) = rows
+            .iter()
+            .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
+            .unwrap();
+        // Two walls, each of length lx, per unit depth (2-D), ρ0 = 1000.
+        let exact = 2.0 * lx * 1000.0 * U * (NU / (PI * tr)).sqrt();
+        eprintln!(
+            "t = {tr:.5} s: walls' viscous force {fv:.4e} N against {exact:.4e} N: {:.4}",
+            fv / exact
+        );
+        assert!(
+            (fv / exact - 1.0).abs() < 0.06,
+            "t = {tr}: {fv} against {exact}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
