@@ -10,8 +10,9 @@
 # In the continuum the viscous drag comes from the top and bottom faces alone: on a rigid no-slip
 # face the normal viscous stress 2 mu du_n/dn = -2 mu div_t u_t vanishes.
 # Usage: tools/moving_square_faces.sh [dp=0.05] [first=20] [last=70] [every=5] [Re=100]
-# (Part numbers; TimeOut is 0.1 s, so the defaults average t = 2, 2.5, ..., 7 s.)
-# Needs python3 (standard library only). Output: target/moving_square/dp<dp>_re<Re>/faces.txt
+# (Part numbers; TimeOut is 0.1 s, so the defaults average t = 2, 2.5, ..., 7 s.) RUN_OPTS picks
+# the run made with those options, as in tools/moving_square.sh.
+# Needs python3 (standard library only). Output: faces.txt in the run's folder.
 set -e
 dp=${1:-0.05}
 first=${2:-20}
@@ -20,7 +21,7 @@ every=${4:-5}
 re=${5:-100}
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin="${ISPH_BIN:-$root/target/release/isph}"
-run="$root/target/moving_square/dp${dp}_re$re"
+run="$root/target/moving_square/dp${dp}_re$re$(echo "${RUN_OPTS:-}" | tr -c 'A-Za-z0-9.\n' '_')"
 [ -d "$run/data" ] || { echo "no run in $run: run tools/moving_square.sh $dp <tmax> $re first"; exit 2; }
 csv="$run/faces_csv"
 rm -rf "$csv" && mkdir -p "$csv"
