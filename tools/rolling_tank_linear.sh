@@ -14,7 +14,9 @@
 #        [tmax=5] [modes="isph wcsph"] [extra run options...]
 #        (modes: isph, wcsph (DBC walls, as the case), wcsph_mdbc (-wcsph -mdbc))
 # POST_ONLY=1 skips the runs and post-processes the Part files already in the output folder.
-# Output in target/rolling_tank_linear/dp<dp>: <mode>/Run.out, <mode>/P_Press.csv,
+# COEFSOUND replaces the Def's coefsound (20; c0 = coefsound * sqrt(g h_swl)), e.g. to see what
+# WCSPH's compressibility does; ISPH ignores it. ISPH_BIN runs another build of isph.
+# Output in target/rolling_tank_linear/dp<dp>[_cs<COEFSOUND>]: <mode>/Run.out, <mode>/P_Press.csv,
 # <mode>/errors.txt, <mode>/theory.csv, <mode>/press.png (pressures), <mode>/press_dyn.png (each minus its mean), summary.txt.
 set -e
 IMG=${IMG:-}
@@ -24,11 +26,14 @@ tmax=${2:-5}
 modes=${3:-isph wcsph}
 shift 3 || shift $#
 root=$(cd "$(dirname "$0")/.." && pwd)
-bin="$root/target/release/isph"
-out="$root/target/rolling_tank_linear/dp${dp}"
+bin="${ISPH_BIN:-$root/target/release/isph}"
+out="$root/target/rolling_tank_linear/dp${dp}${COEFSOUND:+_cs$COEFSOUND}"
 [ -x "$bin" ] || (cd "$root" && cargo build --release)
 mkdir -p "$out"
-"$bin" gencase "$root/examples_dsph/04_Sloshing/CaseSloshingRollLinear2D_Def" "$out/Case" -dp:$dp > "$out/gencase.log"
+sed -e "s/<coefsound value=\"20\"/<coefsound value=\"${COEFSOUND:-20}\"/" \
+  "$root/examples_dsph/04_Sloshing/CaseSloshingRollLinear2D_Def.xml" > "$out/Roll_Def.xml"
+grep -q "<coefsound value=\"${COEFSOUND:-20}\"" "$out/Roll_Def.xml" || { echo "coefsound not set" >&2; exit 2; }
+"$bin" gencase "$out/Roll_Def" "$out/Case" -dp:$dp > "$out/gencase.log"
 np=$(grep -m1 "Total particles" "$out/gencase.log")
 # The walls' inner faces are dp/2 beyond the outermost fluid particles (x = dp, 0.6 - dp),
 # i.e. at dp/2 and 0.6 - dp/2; the probes 2 dp further in.
