@@ -7,7 +7,8 @@
 # Usage: tools/moving_square.sh [dp] [tmax] [Re] [cpu|gpu]   (defaults 0.05, 8, 100 and cpu; Re
 # sets the viscosity nu = U L / Re in a copy of the Def.xml; the reference numbers are for Re = 100
 # only; gpu runs `isph run -gpu`, on whatever adapter that opens, lavapipe included). RUN_OPTS in
-# the environment adds run options (e.g. RUN_OPTS=-isph_densrc:0.05) and a tag to the output folder.
+# the environment adds run options (e.g. RUN_OPTS=-isph_densrc:0.05) and a tag to the output folder;
+# COEFH replaces the Def's coefh (1.0: h = 1.41 dp) in a copy, and tags the folder _h<COEFH>.
 # Output in target/moving_square/dp<dp>_re<Re>[_gpu]: cd.csv (t;cd;cd_p;cd_v), cd.png, Run.out,
 # summary.txt (particles, wall time, machine load, C_D peak and 2-7 s mean). ISPH_BIN runs another
 # build of isph (a copy, so that cargo can rebuild meanwhile).
@@ -23,7 +24,7 @@ case "$device" in
 esac
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin="${ISPH_BIN:-$root/target/release/isph}"
-out="$root/target/moving_square/dp${dp}_re$re$suffix$(echo "${RUN_OPTS:-}" | tr -c 'A-Za-z0-9.\n' '_')"
+out="$root/target/moving_square/dp${dp}_re$re$suffix${COEFH:+_h$COEFH}$(echo "${RUN_OPTS:-}" | tr -c 'A-Za-z0-9.\n' '_')"
 [ -x "$bin" ] || (cd "$root" && cargo build --release)
 rm -rf "$out" && mkdir -p "$out"
 def="$root/examples_dsph/05_MovingSquare/MovingSquare_Def.xml"
@@ -32,6 +33,11 @@ if [ "$re" != "100" ]; then
   sed -E "s|(key=\"Visco\" value=\")[^\"]*\"|\1$nu\"|" "$def" > "$out/MovingSquare_Def.xml"
   grep -q "key=\"Visco\" value=\"$nu\"" "$out/MovingSquare_Def.xml" || { echo "could not set Visco in the Def.xml copy"; exit 1; }
   def="$out/MovingSquare_Def.xml"
+fi
+if [ -n "${COEFH:-}" ]; then
+  sed -e "s|<coefh value=\"1.0\"|<coefh value=\"$COEFH\"|" "$def" > "$out/MovingSquare_h_Def.xml"
+  grep -q "<coefh value=\"$COEFH\"" "$out/MovingSquare_h_Def.xml" || { echo "could not set coefh in the Def.xml copy"; exit 1; }
+  def="$out/MovingSquare_h_Def.xml"
 fi
 "$bin" gencase "${def%.xml}" "$out/MovingSquare" -dp:$dp > "$out/gencase.log"
 set +e
