@@ -10,8 +10,8 @@
 # In the continuum the viscous drag comes from the top and bottom faces alone: on a rigid no-slip
 # face the normal viscous stress 2 mu du_n/dn = -2 mu div_t u_t vanishes.
 # Usage: tools/moving_square_faces.sh [dp=0.05] [first=20] [last=70] [every=5] [Re=100]
-# (Part numbers; TimeOut is 0.1 s, so the defaults average t = 2, 2.5, ..., 7 s.) RUN_OPTS picks
-# the run made with those options, as in tools/moving_square.sh.
+# (Part numbers; TimeOut is 0.1 s, so the defaults average t = 2, 2.5, ..., 7 s.) RUN_OPTS and
+# COEFH pick the run made with them, as in tools/moving_square.sh; h is read from its Case.xml.
 # Needs python3 (standard library only). Output: faces.txt in the run's folder.
 set -e
 dp=${1:-0.05}
@@ -21,19 +21,20 @@ every=${4:-5}
 re=${5:-100}
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin="${ISPH_BIN:-$root/target/release/isph}"
-run="$root/target/moving_square/dp${dp}_re$re$(echo "${RUN_OPTS:-}" | tr -c 'A-Za-z0-9.\n' '_')"
+run="$root/target/moving_square/dp${dp}_re$re${COEFH:+_h$COEFH}$(echo "${RUN_OPTS:-}" | tr -c 'A-Za-z0-9.\n' '_')"
 [ -d "$run/data" ] || { echo "no run in $run: run tools/moving_square.sh $dp <tmax> $re first"; exit 2; }
 csv="$run/faces_csv"
 rm -rf "$csv" && mkdir -p "$csv"
 "$bin" partvtk -dirdata "$run/data" -first:$first -last:$last -savecsv "$csv/P" -vars:+vel,+press,+mk > "$csv/partvtk.log"
 files=$(for ((k = first; k <= last; k += every)); do printf "%s/P_%04d.csv " "$csv" $k; done)
-python3 - "$dp" "$re" $files <<'EOF' | tee "$run/faces.txt"
+# The smoothing length as the run used it (COEFH runs of tools/moving_square.sh change it).
+h=$(grep -o '<h value="[^"]*"' "$run/MovingSquare.xml" | head -1 | cut -d'"' -f2)
+python3 - "$dp" "$re" "$h" $files <<'EOF' | tee "$run/faces.txt"
 import collections, math, sys
 
-dp, re = float(sys.argv[1]), float(sys.argv[2])
+dp, re, h = float(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3])
 U, L = 1.0, 1.0
 nu = U * L / re
-h = math.sqrt(2.0) * dp  # coefh = 1 in 2-D
 alpha = 7.0 / (4.0 * math.pi * h * h)
 eta2 = 0.01 * h * h
 V = dp * dp
@@ -68,8 +69,8 @@ def read(fn):
 
 mean = collections.defaultdict(float)
 names = ("front", "back", "top", "bottom", "corner")
-print(f"dp = {dp}, Re = {re}: C_D parts by region of the fluid particle (pressure / viscous)")
-for fn in sys.argv[3:]:
+print(f"dp = {dp}, h = {h}, Re = {re}: C_D parts by region of the fluid particle (pressure / viscous)")
+for fn in sys.argv[4:]:
     rows = read(fn)
     body = [r for r in rows if r["mk"] == BODY_MK]
     fluid = [r for r in rows if r["mk"] < 10]
@@ -115,8 +116,8 @@ for fn in sys.argv[3:]:
     cells = "  ".join(f"{n} {cd[n][0]:.3f}/{cd[n][1]:.4f}" for n in names)
     print(f"{fn.rsplit('/', 1)[-1]}: {cells}  total {tot[0]:.3f}/{tot[1]:.4f}")
     for n in names:
-        mean[n + "p"] += cd[n][0] / (len(sys.argv) - 3)
-        mean[n + "v"] += cd[n][1] / (len(sys.argv) - 3)
+        mean[n + "p"] += cd[n][0] / (len(sys.argv) - 4)
+        mean[n + "v"] += cd[n][1] / (len(sys.argv) - 4)
     # Near-wall profiles of the last file: mean u_x per dp-thick row, on the middle 80 % of the
     # front face (distance ahead of it) and of the top face (height above it).
     prof = {"front": collections.defaultdict(list), "top": collections.defaultdict(list)}
