@@ -127,7 +127,19 @@ for fn in sys.argv[4:]:
             prof["front"][int((f["x"] - x1) / dp)].append(f["ux"])
         if abs(f["x"] - xc) < 0.4 * L and 0 < f["z"] - z1 < 6 * dp:
             prof["top"][int((f["z"] - z1) / dp)].append(f["ux"])
+    # Along the top face, from the leading (+x) edge back in tenths of L: u_x - U of the first
+    # two rows (within dp and 2 dp of the face). Positive: reverse flow relative to the body.
+    along = []
+    for b in range(10):
+        xa, xb = x1 - (b + 1) * 0.1 * L, x1 - b * 0.1 * L
+        rel = [[], []]
+        for f in fluid:
+            dz = f["z"] - z1
+            if xa <= f["x"] < xb and 0 < dz < 2 * dp:
+                rel[int(dz / dp)].append(f["ux"] - U)
+        along.append("/".join(f"{sum(v) / len(v):+.2f}" if v else "nan" for v in rel))
 cells = "  ".join(f"{n} {mean[n + 'p']:.3f}/{mean[n + 'v']:.4f}" for n in names)
+print(f"{fn.rsplit('/', 1)[-1]}: u_x - U of rows 1/2 over the top face, tenths of L from the leading edge back: {' '.join(along)}")
 for face, rows_ in prof.items():
     line = " ".join(f"{sum(v) / len(v):.3f}" for _, v in sorted(rows_.items()))
     print(f"{fn.rsplit('/', 1)[-1]}: u_x by row of dp off the {face} face (body at U = {U}): {line}")
