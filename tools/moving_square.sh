@@ -65,6 +65,16 @@ awk -F';' 'NR == 1 { print "t;cd;cd_p;cd_v"; next } { printf "%s;%.6g;%.6g;%.6g\
         printf "C_D mean over 2-7 s: %.3f (pressure %.3f, viscous %.3f), std %.3f over %d steps; reference (Re = 100) 1.88 (1.69 + 0.19), std 0.05\n", m, sp / n, sv / n, sqrt(ss / n - m * m), n
       } else print "C_D mean over 2-7 s: not reached"
     }' "$out/cd.csv"
+  # The viscous part against time, means over +-0.1 s, with the reference's (Re = 100).
+  ref="$root/examples_dsph/05_MovingSquare/Force_Re100_Colagrossi.csv"
+  line="viscous C_D (mean of t +- 0.1 s), run / reference (Re = 100):"
+  for t in 0.5 1 1.5 2 3 4 5 6 7; do
+    line="$line $(awk -F';' -v t=$t '!/^#/ && $1 + 0 >= t - 0.1 && $1 + 0 <= t + 0.1 && $1 != "t" { s += $4; n++ }
+      END { if (n) printf "%.3f", s / n; else printf "-" }' "$out/cd.csv")"
+    line="$line/$(awk -F';' -v t=$t '!/^#/ && $1 + 0 >= t - 0.1 && $1 + 0 <= t + 0.1 && $1 != "t" { s += $3; n++ }
+      END { if (n) printf "%.3f", s / n; else printf "-" }' "$ref") at $t s;"
+  done
+  echo "$line"
 } | tee "$out/summary.txt"
 "$bin" plot-csv "$out/cd.png" \
   "$root/examples_dsph/05_MovingSquare/Force_Re100_Colagrossi.csv:t:cd_p+cd_v:Colagrossi Re = 100 (reference)" \
