@@ -243,6 +243,55 @@ fn periodic_run_writes_peri_mode_and_wcsph_refuses_it() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The Poiseuille Def with its two walls made one body of zero velocity (so that
+/// `BlockForces.csv` reports the fluid's force on them) and `edit` applied, generated at `dp`
+/// and run to `tmax` in a fresh temporary folder `tag`: the case, the run's stats, the folder,
+/// and the walls' viscous force F_v,x of every row of `BlockForces.csv` as (t, F_v,x).
+fn run_with_walls_as_body(
+    tag: &str,
+    edit: impl Fn(String) -> String,
+    dp: f64,
+    tmax: f64,
+) -> (Case, isph::run::RunSummary, PathBuf, Vec<(f64, f64)>) {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let def =
+        std::fs::read_to_string(root.join("examples_dsph/03_Poiseuille/CasePoiseuille_Def.xml"))
+            .expect("the Def");
+    let walls = "<setmkbound mk=\"0\" />";
+    assert_eq!(def.matches(walls).count(), 1);
+    let def = edit(def.replace(walls, "<setmkbound mk=\"1\" />")).replace(
+        "</casedef>",
+        "<motion><objreal ref=\"1\"><begin mov=\"1\" start=\"0\" />\
+         <mvrect id=\"1\" duration=\"100\"><vel x=\"0\" y=\"0\" z=\"0\" /></mvrect>\
+         </objreal></motion></casedef>",
+    );
+    let dir = std::env::temp_dir().join(format!("isph_{tag}_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("Walls_Def.xml"), def).unwrap();
+    let (path, _) = isph::cli::gencase::generate_case(&dir.join("Walls_Def.xml"), Some(dp), &dir)
+        .expect("gencase");
+    let case = Case::load(&path).expect("load");
+    let mut cfg = isph::run::RunConfig::new(&path, &dir.join("out"));
+    cfg.quiet = true;
+    cfg.progress = false;
+    cfg.tmax = Some(tmax);
+    cfg.tout = Some(tmax / 2.0);
+    let stats = isph::run::run(&cfg).expect("run");
+    let csv = std::fs::read_to_string(dir.join("out/BlockForces.csv")).expect("BlockForces.csv");
+    let head: Vec<&str> = csv.lines().next().unwrap().split(';').collect();
+    let col = head.iter().position(|h| h.starts_with("Fvx")).expect("Fvx");
+    let rows = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<&str> = l.split(';').collect();
+            (v[0].parse().unwrap(), v[col].parse().unwrap())
+        })
+        .collect();
+    (case, stats, dir, rows)
+}
+
 /// The viscous force of the fluid on a wall, as `BlockForces.csv` reports it for a moving body
 /// (`CpuIsph::block_forces`), checked where the answer is exact: in steady Poiseuille flow the
 /// walls carry the whole body force, Σ F_v,x = n_fluid m_f F. The case's two walls become one
@@ -255,36 +304,8 @@ fn periodic_run_writes_peri_mode_and_wcsph_refuses_it() {
 /// 30 % low, docs/validation.md: whatever that is, it is not this sum on a flat wall.)
 #[test]
 fn poiseuille_walls_carry_the_body_force() {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let def =
-        std::fs::read_to_string(root.join("examples_dsph/03_Poiseuille/CasePoiseuille_Def.xml"))
-            .expect("the Def");
-    let walls = "<setmkbound mk=\"0\" />";
-    assert_eq!(def.matches(walls).count(), 1);
-    let def = def.replace(walls, "<setmkbound mk=\"1\" />").replace(
-        "</casedef>",
-        "<motion><objreal ref=\"1\"><begin mov=\"1\" start=\"0\" />\
-         <mvrect id=\"1\" duration=\"100\"><vel x=\"0\" y=\"0\" z=\"0\" /></mvrect>\
-         </objreal></motion></casedef>",
-    );
-    let dir = std::env::temp_dir().join(format!("isph_pois_walls_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("Walls_Def.xml"), def).unwrap();
-    let (path, _) = isph::cli::gencase::generate_case(&dir.join("Walls_Def.xml"), Some(5e-5), &dir)
-        .expect("gencase");
-    let case = Case::load(&path).expect("load");
-    let mut cfg = isph::run::RunConfig::new(&path, &dir.join("out"));
-    cfg.quiet = true;
-    cfg.progress = false;
-    cfg.tmax = Some(1.0);
-    cfg.tout = Some(0.5);
-    let s = isph::run::run(&cfg).expect("run");
-    let csv = std::fs::read_to_string(dir.join("out/BlockForces.csv")).expect("BlockForces.csv");
-    let head: Vec<&str> = csv.lines().next().unwrap().split(';').collect();
-    let col = head.iter().position(|h| h.starts_with("Fvx")).expect("Fvx");
-    let last = csv.lines().last().unwrap();
-    let fv: f64 = last.split(';').nth(col).unwrap().parse().unwrap();
+    let (case, s, dir, rows) = run_with_walls_as_body("pois_walls", |d| d, 5e-5, 1.0);
+    let fv = rows.last().expect("a BlockForces row").1;
     let exact = s.n_fluid as f64 * case.massfluid * F;
     eprintln!(
         "walls' viscous force {fv:.4e} N against n m F = {exact:.4e} N: {:.4}",
@@ -308,54 +329,21 @@ fn poiseuille_walls_carry_the_body_force() {
 #[test]
 fn stokes_first_problem_wall_shear() {
     const U: f64 = 1e-4;
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let def =
-        std::fs::read_to_string(root.join("examples_dsph/03_Poiseuille/CasePoiseuille_Def.xml"))
-            .expect("the Def");
-    let walls = "<setmkbound mk=\"0\" />";
     let gravity = "<gravity x=\"2e-4\"";
-    assert_eq!(def.matches(walls).count(), 1);
-    assert_eq!(def.matches(gravity).count(), 1);
-    let def = def
-        .replace(walls, "<setmkbound mk=\"1\" />")
-        .replace(gravity, "<gravity x=\"0\"")
-        .replace(
+    let edit = |def: String| {
+        assert_eq!(def.matches(gravity).count(), 1);
+        def.replace(gravity, "<gravity x=\"0\"").replace(
             "</casedef>",
             &format!(
                 "<initials><velocity mkfluid=\"0\" x=\"{U}\" y=\"0\" z=\"0\" /></initials>\
-                 <motion><objreal ref=\"1\"><begin mov=\"1\" start=\"0\" />\
-                 <mvrect id=\"1\" duration=\"100\"><vel x=\"0\" y=\"0\" z=\"0\" /></mvrect>\
-                 </objreal></motion></casedef>"
+                 </casedef>"
             ),
-        );
-    let dir = std::env::temp_dir().join(format!("isph_stokes1_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("Stokes_Def.xml"), def).unwrap();
-    let dp = 2.5e-5;
-    let (path, _) = isph::cli::gencase::generate_case(&dir.join("Stokes_Def.xml"), Some(dp), &dir)
-        .expect("gencase");
-    let case = Case::load(&path).expect("load");
+        )
+    };
+    let (case, _, dir, rows) = run_with_walls_as_body("stokes1", edit, 2.5e-5, 0.01);
     let per = case.periodic();
     assert!(per.axis[0], "periodic in x");
     let lx = per.max[0] - per.min[0];
-    let mut cfg = isph::run::RunConfig::new(&path, &dir.join("out"));
-    cfg.quiet = true;
-    cfg.progress = false;
-    cfg.tmax = Some(0.01);
-    cfg.tout = Some(0.005);
-    isph::run::run(&cfg).expect("run");
-    let csv = std::fs::read_to_string(dir.join("out/BlockForces.csv")).expect("BlockForces.csv");
-    let head: Vec<&str> = csv.lines().next().unwrap().split(';').collect();
-    let col = head.iter().position(|h| h.starts_with("Fvx")).expect("Fvx");
-    let rows: Vec<(f64, f64)> = csv
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let v: Vec<&str> = l.split(';').collect();
-            (v[0].parse().unwrap(), v[col].parse().unwrap())
-        })
-        .collect();
     for t in [0.005, 0.01] {
         let &(tr, fv) = rows
             .iter()
