@@ -22,8 +22,9 @@ struct Params {
     // sigma0: the density-invariance source's reference kernel sum (0 when α = 0).
     nlx: i32, nly: i32, nlz: i32, sigma0: f32,
     rlx: f32, rly: f32, rlz: f32, dens_dt2: f32, // the density source's Δt·max(Δt, Δt_allowed)
-    scan: u32, spray: f32, peak: u32, _s3: u32,     // Marrone et al.'s surface scan on, its
-                                                    // spray bound on D; the truncated-peak gradient on
+    scan: u32, spray: f32, peak: u32, wall_src: u32, // Marrone et al.'s surface scan on, its
+                                                    // spray bound on D; the truncated-peak gradient on;
+                                                    // walls' own velocity in the PPE source
 };
 
 struct Pos { o: vec3<f32>, _p: f32, c: vec3<i32>, _q: i32 };

@@ -29,23 +29,28 @@ use std::path::PathBuf;
 
 use isph::run::{run, RunConfig};
 
-#[test]
-fn moving_square_startup_drag_peak_and_run_past_it() {
+/// `examples_dsph/05_MovingSquare` at its dp (0.05) run to `tmax` in a fresh folder: the
+/// run's summary, the folder, and (t, C_D pressure, C_D viscous) of every step, C_D =
+/// −F_x / (½ ρ U² L) with ρ = U = L = 1. `wall_source`: `IsphOptions::ppe_wall_velocity`.
+fn run_square(
+    tag: &str,
+    tmax: f64,
+    wall_source: bool,
+) -> (isph::run::RunSummary, PathBuf, Vec<(f64, f64, f64)>) {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let def = root.join("examples_dsph/05_MovingSquare/MovingSquare_Def.xml");
-    let out = std::env::temp_dir().join(format!("isph_movingsquare_{}", std::process::id()));
+    let out = std::env::temp_dir().join(format!("isph_{tag}_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let (case, _) = isph::cli::gencase::generate_case(&def, None, &out).expect("gencase");
     let mut cfg = RunConfig::new(&case, &out);
     cfg.quiet = true;
     cfg.progress = false;
-    let tmax = 2.0;
     cfg.tmax = Some(tmax);
+    cfg.isph.ppe_wall_velocity = Some(wall_source);
     let s = run(&cfg).expect("run");
     assert!(s.sim_time >= tmax - 1e-9);
     let csv = std::fs::read_to_string(out.join("BlockForces.csv")).expect("BlockForces.csv");
-    // C_D = −F_x / (½ ρ U² L), ρ = 1, U = 1, L = 1.
-    let rows: Vec<(f64, f64, f64)> = csv
+    let rows = csv
         .lines()
         .skip(1)
         .map(|l| {
@@ -53,6 +58,32 @@ fn moving_square_startup_drag_peak_and_run_past_it() {
             (v[0], -2.0 * v[4], -2.0 * v[7])
         })
         .collect();
+    (s, out, rows)
+}
+
+/// The reference's (t, C_D pressure, C_D viscous) rows.
+fn reference_rows() -> Vec<(f64, f64, f64)> {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    std::fs::read_to_string(root.join("examples_dsph/05_MovingSquare/Force_Re100_Colagrossi.csv"))
+        .expect("reference file")
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(';').map(|x| x.parse().unwrap()).collect();
+            (v[0], v[1], v[2])
+        })
+        .collect()
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+#[test]
+fn moving_square_startup_drag_peak_and_run_past_it() {
+    let tmax = 2.0;
+    let (s, out, rows) = run_square("movingsquare", tmax, false);
     assert_eq!(
         rows.len() as u64,
         s.steps,
@@ -94,24 +125,40 @@ fn moving_square_startup_drag_peak_and_run_past_it() {
         .filter(|r| window(r.0))
         .map(|r| r.1 + r.2)
         .collect();
-    let reference = std::fs::read_to_string(
-        root.join("examples_dsph/05_MovingSquare/Force_Re100_Colagrossi.csv"),
-    )
-    .expect("reference file");
-    let refs: Vec<f64> = reference
-        .lines()
-        .filter(|l| !l.starts_with('#'))
-        .skip(1)
-        .map(|l| {
-            let v: Vec<f64> = l.split(';').map(|x| x.parse().unwrap()).collect();
-            (v[0], v[1] + v[2])
-        })
+    let refs: Vec<f64> = reference_rows()
+        .into_iter()
         .filter(|r| window(r.0))
-        .map(|r| r.1)
+        .map(|r| r.1 + r.2)
         .collect();
-    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let (m, mr) = (mean(&ours), mean(&refs));
     eprintln!("C_D mean over 1.5-{tmax} s {m:.3}, reference {mr:.3}; largest speed {vmax:.3} m/s");
     assert!((m / mr - 1.0).abs() < 0.1, "C_D mean {m} against {mr}");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// With the walls' own velocity in the PPE source (`-isph_wallsrc:wall`) the viscous drag
+/// follows the reference past the start-up: its mean over 1.5–2 s within 6 % of the
+/// reference's (0.284). Measured: 0.275 (−3.3 %); with the default mirror 0.257 (−9.5 %),
+/// which fails the bound, and the shortfall grows to a third by t = 7 s (docs/validation.md).
+/// Reruns reproduce the window's mean to the printed digits (the part falls smoothly through
+/// the window, 0.31 to 0.25, with little step-to-step noise), so the bound's 2.7 % of
+/// headroom is margin, not noise.
+#[test]
+fn moving_square_wall_source_keeps_the_viscous_drag() {
+    let tmax = 2.0;
+    let (_, out, rows) = run_square("movingsquare_wallsrc", tmax, true);
+    let window = |t: f64| (1.5..=tmax).contains(&t);
+    let ours: Vec<f64> = rows.iter().filter(|r| window(r.0)).map(|r| r.2).collect();
+    let refs: Vec<f64> = reference_rows()
+        .into_iter()
+        .filter(|r| window(r.0))
+        .map(|r| r.2)
+        .collect();
+    let (m, mr) = (mean(&ours), mean(&refs));
+    eprintln!("viscous C_D mean over 1.5-{tmax} s {m:.4}, reference {mr:.4}");
+    assert!(
+        (m / mr - 1.0).abs() < 0.06,
+        "viscous C_D mean {m} against {mr}"
+    );
     let _ = std::fs::remove_dir_all(&out);
 }

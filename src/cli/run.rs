@@ -296,6 +296,14 @@ pub fn parse(argv: &[String]) -> Result<Parsed, String> {
             }
             "isph_fsscan" => cfg.isph.surface_scan = Some(on_off(&o)?),
             "isph_peakgrad" => cfg.isph.peak_gradient = Some(on_off(&o)?),
+            "isph_wallsrc" => {
+                cfg.isph.ppe_wall_velocity =
+                    Some(match o.arg(0).unwrap_or("").to_ascii_lowercase().as_str() {
+                        "mirror" => false,
+                        "wall" => true,
+                        _ => return Err(format!("Option '{}': expected mirror or wall.", o.text)),
+                    })
+            }
             "isph_shift" => {
                 cfg.isph.shift = Some(match o.arg(0).unwrap_or("").to_ascii_lowercase().as_str() {
                     "none" | "0" => ShiftForm::None,
@@ -540,6 +548,21 @@ mod tests {
             assert_eq!(c.isph.peak_gradient, Some(want));
         }
         assert!(parse(&s(&["c", "-isph_peakgrad:x"])).is_err());
+    }
+
+    /// The PPE source's wall velocity: the mirror (the default) or the walls' own.
+    #[test]
+    fn wall_source_option() {
+        for (arg, want) in [
+            ("-isph_wallsrc:mirror", false),
+            ("-isph_wallsrc:wall", true),
+        ] {
+            let Ok(Parsed::Run(c, _)) = parse(&s(&["c", arg])) else {
+                panic!("not a run");
+            };
+            assert_eq!(c.isph.ppe_wall_velocity, Some(want));
+        }
+        assert!(parse(&s(&["c", "-isph_wallsrc:1"])).is_err());
     }
 
     /// The density-invariance relaxation reaches the run; outside [0, 1] is refused (α = 1

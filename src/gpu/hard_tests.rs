@@ -56,8 +56,21 @@ fn load(def: &Path, dp: f64, tag: &str) -> Case {
 /// CPU does not re-sort its fluid (results are compared particle by particle in the initial
 /// numbering).
 fn solvers(dev: GpuDevice, case: &Case, cs: Option<f64>) -> (CpuIsph, GpuIsph) {
+    solvers_with(dev, case, cs, false)
+}
+
+/// [`solvers`], with `wall_source` for [`IsphOptions::ppe_wall_velocity`].
+///
+/// [`IsphOptions::ppe_wall_velocity`]: crate::isph::options::IsphOptions::ppe_wall_velocity
+fn solvers_with(
+    dev: GpuDevice,
+    case: &Case,
+    cs: Option<f64>,
+    wall_source: bool,
+) -> (CpuIsph, GpuIsph) {
     let mut o = setup::options_for(case);
     o.reorder_every = 0;
+    o.ppe_wall_velocity = wall_source;
     if let Some(c) = cs {
         o.shift = crate::isph::options::ShiftForm::ConstantCs(c);
         // Without the clamp's r² = dp² ties (see the module doc), which C_s shifting would
@@ -242,12 +255,27 @@ fn gpu_moving_square_force_matches_cpu_host_residual() {
     );
 }
 
+/// The same with the walls' own velocity in the PPE source (`-isph_wallsrc:wall`): the moving
+/// body's particles then enter ∇·u* at U, the mirror's 2U − ū no longer.
+#[test]
+fn gpu_moving_square_force_matches_cpu_wall_source() {
+    moving_square_with(
+        "gpu_moving_square_force_matches_cpu_wall_source",
+        None,
+        true,
+    );
+}
+
 fn moving_square(name: &str, mode: Option<ResidualMode>) {
+    moving_square_with(name, mode, false);
+}
+
+fn moving_square_with(name: &str, mode: Option<ResidualMode>, wall_source: bool) {
     let Some(dev) = device_or_skip(name) else {
         return;
     };
     let case = load(&example("05_MovingSquare/MovingSquare_Def.xml"), 0.25, name);
-    let (mut cpu, mut gpu) = solvers(dev, &case, None);
+    let (mut cpu, mut gpu) = solvers_with(dev, &case, None, wall_source);
     if let Some(m) = mode {
         gpu.set_residual_mode(m).expect("residual mode");
     }

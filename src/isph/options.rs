@@ -105,6 +105,13 @@ pub struct IsphOptions {
     pub surface_scan: bool,
     /// The air-filled pressure gradient at truncated peaks ([`super::step::CpuIsph::correct`]).
     pub peak_gradient: bool,
+    /// The PPE source ∇·u* takes each wall particle's own velocity v_w instead of the mirrored
+    /// one the viscous term sees (2 v_w − ū with no-slip). Off by default (spec/isph.md §4.6
+    /// reuses the mirror). Why it exists: the mirror doubles the wall's relative velocity in the
+    /// divergence, and along a sheared wall that reads as a source; on SPHERIC Test 6 the
+    /// viscous drag then falls a third short after t = 1.5 s, and with v_w it follows the
+    /// reference (docs/validation.md). Adami et al. (2012) use v_w in the continuity equation.
+    pub ppe_wall_velocity: bool,
 }
 
 impl IsphOptions {
@@ -133,6 +140,7 @@ impl IsphOptions {
             density_source: 0.0,
             surface_scan: true,
             peak_gradient: true,
+            ppe_wall_velocity: false,
             wall_p_nonneg: false,
             wet_walls: true,
             wall_clamp: true,

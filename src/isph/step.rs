@@ -574,14 +574,21 @@ impl CpuIsph {
         }
     }
 
-    /// u* = uⁿ + Δt a_visc (gravity enters in the corrector, spec §4.4).
+    /// u* = uⁿ + Δt a_visc (gravity enters in the corrector, spec §4.4). Wall particles carry
+    /// the velocity the PPE source sees: the mirrored one of the boundary sweep, or their own
+    /// with [`IsphOptions::ppe_wall_velocity`].
+    ///
+    /// [`IsphOptions::ppe_wall_velocity`]: super::options::IsphOptions::ppe_wall_velocity
     pub fn predict(&mut self, dt: f64) {
         let nb = self.p.n_bound;
         self.u_star.clear();
         self.u_star.extend_from_slice(&self.p.vel);
-        for i in 0..nb {
-            self.u_star[i] = self.bsweep.vel[i];
-        }
+        let walls = if self.opts.ppe_wall_velocity {
+            &self.wall_vel
+        } else {
+            &self.bsweep.vel
+        };
+        self.u_star[..nb].copy_from_slice(&walls[..nb]);
         let av = &self.fsweep.a_visc;
         self.u_star[nb..]
             .par_iter_mut()

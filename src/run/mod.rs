@@ -48,6 +48,7 @@ pub struct IsphOverrides {
     pub density_source: Option<f64>,
     pub surface_scan: Option<bool>,
     pub peak_gradient: Option<bool>,
+    pub ppe_wall_velocity: Option<bool>,
 }
 
 impl IsphOverrides {
@@ -90,6 +91,9 @@ impl IsphOverrides {
         }
         if let Some(v) = self.surface_scan {
             o.surface_scan = v;
+        }
+        if let Some(v) = self.ppe_wall_velocity {
+            o.ppe_wall_velocity = v;
         }
         if let Some(v) = self.peak_gradient {
             o.peak_gradient = v;
@@ -392,6 +396,11 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
             "PeakGradient=\"truncated positive peaks: air at p = 0 in the empty support\""
         } else {
             "PeakGradient=\"off\""
+        });
+        log.line(if opts.ppe_wall_velocity {
+            "PpeWallVelocity=\"walls' own velocity in the PPE source\""
+        } else {
+            "PpeWallVelocity=\"mirrored, as the viscous term\""
         });
         log.line(&if opts.density_source > 0.0 {
             format!(

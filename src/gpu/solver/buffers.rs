@@ -75,9 +75,10 @@ pub(super) struct Params {
     /// Marrone et al.'s surface scan on (IsphOptions::surface_scan), and its spray bound on D.
     pub(super) scan: u32,
     pub(super) spray: f32,
-    /// The truncated-peak pressure gradient on (IsphOptions::peak_gradient); then padding.
+    /// The truncated-peak pressure gradient on (IsphOptions::peak_gradient).
     pub(super) peak: u32,
-    pub(super) _pad: u32,
+    /// The walls' own velocity in the PPE source (IsphOptions::ppe_wall_velocity).
+    pub(super) wall_src: u32,
 }
 
 /// `struct Pos` of the shaders: f32 offset in the cell, integer cell.
@@ -283,7 +284,7 @@ pub(super) fn make_params(
         scan: o.surface_scan as u32,
         spray: crate::isph::free_surface::spray_bound(o.fs_threshold) as f32,
         peak: o.peak_gradient as u32,
-        _pad: 0,
+        wall_src: o.ppe_wall_velocity as u32,
     }
 }
 

@@ -337,7 +337,7 @@ impl GpuIsph {
         self.set_dt(dt);
         let b = &self.b;
         let mut enc = self.encoder();
-        let bufs: &[&dyn Bindable] = &[&b.params, &b.vel, &b.bsw, &b.fsw, &b.ustar];
+        let bufs: &[&dyn Bindable] = &[&b.params, &b.vel, &b.bsw, &b.fsw, &b.ustar, &b.walls];
         dispatch(
             &self.dev,
             &mut enc,
