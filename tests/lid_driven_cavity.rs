@@ -200,6 +200,15 @@ fn run(def: &Path, dp: f64, re_num: u32, tmax: f64, every: f64) -> Outcome {
     if let Ok(a) = std::env::var("ISPH_CAVITY_DENSRC") {
         opts.density_source = a.parse().expect("ISPH_CAVITY_DENSRC: a number");
     }
+    // `ISPH_CAVITY_WALLSRC=wall` puts the walls' own velocity in the PPE source (as
+    // `-isph_wallsrc:wall` would).
+    if let Ok(w) = std::env::var("ISPH_CAVITY_WALLSRC") {
+        opts.ppe_wall_velocity = match w.as_str() {
+            "wall" => true,
+            "mirror" => false,
+            _ => panic!("ISPH_CAVITY_WALLSRC: mirror or wall, not {w}"),
+        };
+    }
     let h = case.h;
     let (mut s, _) = CpuIsph::from_case(&case, opts);
     let mut gpu = (std::env::var("ISPH_CAVITY_GPU").as_deref() == Ok("1")).then(|| {

@@ -6,7 +6,8 @@
 # profiles against the tables to docs/img/cavity_re<Re>_<n>.png (or $5).
 # Usage: tools/validate_cavity.sh [Re=100] [dp=0.02] [tmax=20] [every=2] [png]
 # With ISPH_CAVITY_GPU=1 in the environment the GPU solver runs the case (any adapter, lavapipe
-# included; the first line then names it).
+# included; the first line then names it). ISPH_CAVITY_WALLSRC=wall runs it with the walls' own
+# velocity in the PPE source (-isph_wallsrc:wall), ISPH_CAVITY_DENSRC=<a> with that source α.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 RE=${1:-100}
