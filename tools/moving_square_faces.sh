@@ -118,31 +118,30 @@ for fn in sys.argv[4:]:
     for n in names:
         mean[n + "p"] += cd[n][0] / (len(sys.argv) - 4)
         mean[n + "v"] += cd[n][1] / (len(sys.argv) - 4)
-    # Near-wall profiles of the last file: mean u_x per dp-thick row, on the middle 80 % of the
-    # front face (distance ahead of it) and of the top face (height above it).
-    prof = {"front": collections.defaultdict(list), "top": collections.defaultdict(list)}
-    xc, zc = (x0 + x1) / 2, (z0 + z1) / 2
-    for f in fluid:
-        if abs(f["z"] - zc) < 0.4 * L and 0 < f["x"] - x1 < 6 * dp:
-            prof["front"][int((f["x"] - x1) / dp)].append(f["ux"])
-        if abs(f["x"] - xc) < 0.4 * L and 0 < f["z"] - z1 < 6 * dp:
-            prof["top"][int((f["z"] - z1) / dp)].append(f["ux"])
-    # Along the top face, from the leading (+x) edge back in tenths of L: u_x - U of the first
-    # two rows (within dp and 2 dp of the face). Positive: reverse flow relative to the body.
-    along = []
-    for b in range(10):
-        xa, xb = x1 - (b + 1) * 0.1 * L, x1 - b * 0.1 * L
-        rel = [[], []]
-        for f in fluid:
-            dz = f["z"] - z1
-            if xa <= f["x"] < xb and 0 < dz < 2 * dp:
-                rel[int(dz / dp)].append(f["ux"] - U)
-        along.append("/".join(f"{sum(v) / len(v):+.2f}" if v else "nan" for v in rel))
 cells = "  ".join(f"{n} {mean[n + 'p']:.3f}/{mean[n + 'v']:.4f}" for n in names)
-print(f"{fn.rsplit('/', 1)[-1]}: u_x - U of rows 1/2 over the top face, tenths of L from the leading edge back: {' '.join(along)}")
+# Near-wall profiles of the last file (its particles and body edges are still in scope), one
+# pass: mean u_x per dp-thick row on the middle 80 % of the front face (distance ahead of it)
+# and of the top face (height above it); and along the top face, from the leading (+x) edge
+# back in tenths of L, u_x - U of the first two rows (positive: reverse flow relative to the
+# body).
+prof = {"front": collections.defaultdict(list), "top": collections.defaultdict(list)}
+along = [[[], []] for _ in range(10)]
+xc, zc = (x0 + x1) / 2, (z0 + z1) / 2
+for f in fluid:
+    dx, dz = f["x"] - x1, f["z"] - z1
+    if abs(f["z"] - zc) < 0.4 * L and 0 < dx < 6 * dp:
+        prof["front"][int(dx / dp)].append(f["ux"])
+    if abs(f["x"] - xc) < 0.4 * L and 0 < dz < 6 * dp:
+        prof["top"][int(dz / dp)].append(f["ux"])
+    tenth = math.floor(-dx / (0.1 * L))
+    if 0 <= tenth < 10 and 0 < dz < 2 * dp:
+        along[tenth][int(dz / dp)].append(f["ux"] - U)
+last = fn.rsplit("/", 1)[-1]
+cols = " ".join("/".join(f"{sum(v) / len(v):+.2f}" if v else "nan" for v in rel) for rel in along)
+print(f"{last}: u_x - U of rows 1/2 over the top face, tenths of L from the leading edge back: {cols}")
 for face, rows_ in prof.items():
     line = " ".join(f"{sum(v) / len(v):.3f}" for _, v in sorted(rows_.items()))
-    print(f"{fn.rsplit('/', 1)[-1]}: u_x by row of dp off the {face} face (body at U = {U}): {line}")
+    print(f"{last}: u_x by row of dp off the {face} face (body at U = {U}): {line}")
 tp = sum(mean[n + "p"] for n in names)
 tv = sum(mean[n + "v"] for n in names)
 print(f"mean: {cells}  total {tp:.3f}/{tv:.4f}")
