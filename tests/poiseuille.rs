@@ -99,22 +99,109 @@ fn run_on(dp: f64, times: &[f64], gpu: bool) -> (Vec<Profile>, usize, u64, f64) 
             Some(g) => g.host_state().expect("download").0,
             None => &s.p,
         };
-        let mut linf = 0.0f64;
-        let mut points = Vec::new();
-        for i in p.n_bound..p.len() {
-            // Wall surfaces lie half a spacing inside the wall particles (z = 0, L + dp).
-            let z = p.pos[i][2] - 0.5 * dp;
-            let u = p.vel[i][0];
-            linf = linf.max((u - series(z, time)).abs() / umax_steady());
-            points.push((z, u));
-        }
-        out.push(Profile {
-            t: time,
-            linf,
-            points,
-        });
+        out.push(profile(&p.pos[p.n_bound..], &p.vel[p.n_bound..], dp, time));
     }
     (out, s.p.n_fluid(), nstep, t0.elapsed().as_secs_f64())
+}
+
+/// The fluid's profile at `time` and its L∞ error against the series solution.
+fn profile(pos: &[[f64; 3]], vel: &[[f64; 3]], dp: f64, time: f64) -> Profile {
+    let mut linf = 0.0f64;
+    let mut points = Vec::new();
+    for (r, v) in pos.iter().zip(vel) {
+        // Wall surfaces lie half a spacing inside the wall particles (z = 0, L + dp).
+        let z = r[2] - 0.5 * dp;
+        linf = linf.max((v[0] - series(z, time)).abs() / umax_steady());
+        points.push((z, v[0]));
+    }
+    Profile {
+        t: time,
+        linf,
+        points,
+    }
+}
+
+/// The same channel in the WCSPH mode with the case's walls: mDBC with `SlipMode=2`
+/// (DualSPHysics 5.4's no-slip mDBC2), laminar viscosity, through the same periodic faces. Two
+/// settings the case leaves to the user: the Symplectic integrator (the case's default Verlet
+/// is a leapfrog, unstable for a flow dominated by viscous diffusion) and `DtFixed` =
+/// 0.1 h²/ν (DualSPHysics's Δt rule has no viscous-diffusion limit: its CFL Δt here is
+/// 0.6 h²/ν, and the run blows up).
+fn run_wcsph(dp: f64, times: &[f64], slip: u32) -> (Vec<Profile>, usize, u64, f64) {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let def = root.join("examples_dsph/03_Poiseuille/CasePoiseuille_Def.xml");
+    let dir = std::env::temp_dir().join(format!("isph_poisw_{}_{dp}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (path, _) = isph::cli::gencase::generate_case(&def, Some(dp), &dir).expect("gencase");
+    let mut case = Case::load(&path).expect("load");
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!((case.params.boundary, case.params.slip_mode), (2, 2));
+    case.params.slip_mode = slip;
+    case.params.step_algorithm = 2;
+    case.params.dt_fixed = 0.1 * case.h * case.h / NU;
+    isph::wcsph::setup::check_supported(&case).expect("supported");
+    let mut s = isph::wcsph::CpuWcsph::from_case(&case, isph::wcsph::options_for(&case))
+        .expect("WCSPH solver");
+    let t0 = Instant::now();
+    let mut out = Vec::new();
+    let mut nstep = 0;
+    for &t in times {
+        while s.time < t - 1e-12 {
+            let dt = s.next_dt().min(t - s.time);
+            let rep = s.step(dt).expect("step");
+            assert!(rep.excluded.is_empty(), "fluid excluded at t = {}", s.time);
+            nstep += 1;
+        }
+        let nb = s.p.n_bound;
+        out.push(profile(&s.p.pos[nb..], &s.p.vel[nb..], dp, s.time));
+    }
+    (out, s.p.n_fluid(), nstep, t0.elapsed().as_secs_f64())
+}
+
+/// The WCSPH mode's mDBC walls, 20 across to t = 1 s. No-slip (`SlipMode=2`): L∞ below 3 % of
+/// U_max at t = 0.1, 0.2 and 1 s; measured 1.07, 1.53, 1.78 % (40 across: 0.71, 1.51, 2.62 %; it
+/// does not fall with dp because the Morris operator's lattice moment at h = 1.3 dp, −4.9 % on a
+/// shear wave in `wcsph::tests`, does not). `SlipMode=1` (the wall velocity at the particle)
+/// gives 7.1, 9.7, 15.3 % and fails it. Free slip (`SlipMode=3`): the walls hold nothing back,
+/// so the whole channel accelerates at F: every particle at F t within 1 % at t = 0.2 s.
+#[test]
+fn poiseuille_wcsph_mdbc_no_slip_and_free_slip() {
+    let r = run_wcsph(5e-5, &[0.1, 0.2, 1.0], 2);
+    report(5e-5, &r);
+    for p in &r.0 {
+        assert!(
+            p.linf < 0.03,
+            "no-slip: t = {}: Linf {} of Umax",
+            p.t,
+            p.linf
+        );
+    }
+    let r = run_wcsph(5e-5, &[0.2], 3);
+    let p = &r.0[0];
+    for &(z, u) in &p.points {
+        assert!(
+            (u / (F * p.t) - 1.0).abs() < 0.01,
+            "free slip: u = {u} at z = {z}, F t = {}",
+            F * p.t
+        );
+    }
+}
+
+/// The WCSPH figures of docs/validation.md: 20 and 40 across to t = 1 s
+/// (`tools/validate_poiseuille.sh -wcsph`).
+#[test]
+#[ignore]
+fn poiseuille_wcsph() {
+    let slips: Vec<u32> = std::env::var("ISPH_POIS_SLIP")
+        .map(|v| v.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .unwrap_or_else(|_| vec![2]);
+    for slip in slips {
+        for dp in [5e-5, 2.5e-5] {
+            let r = run_wcsph(dp, &[0.1, 0.2, 1.0], slip);
+            eprintln!("SlipMode={slip}:");
+            report(dp, &r);
+        }
+    }
 }
 
 fn report(dp: f64, r: &(Vec<Profile>, usize, u64, f64)) {
@@ -209,10 +296,9 @@ fn poiseuille_40_across() {
 }
 
 /// `isph run` on the periodic case writes DualSPHysics's periodicity into Part_Head and the
-/// Part files (PeriMode 1 = x, PeriXinc = (−length, 0, XPeriodicIncZ)) and refuses `-wcsph`
-/// with a message naming the periodic keys.
+/// Part files (PeriMode 1 = x, PeriXinc = (−length, 0, XPeriodicIncZ)), and so does `-wcsph`.
 #[test]
-fn periodic_run_writes_peri_mode_and_wcsph_refuses_it() {
+fn periodic_run_writes_peri_mode() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let def = root.join("examples_dsph/03_Poiseuille/CasePoiseuille_Def.xml");
     let dir = std::env::temp_dir().join(format!("isph_pois_run_{}", std::process::id()));
@@ -238,8 +324,11 @@ fn periodic_run_writes_peri_mode_and_wcsph_refuses_it() {
     assert_eq!(hdr.peri_mode, 1);
     cfg.wcsph = true;
     cfg.nsteps = Some(1);
-    let err = isph::run::run(&cfg).expect_err("-wcsph must refuse a periodic case");
-    assert!(err.to_string().contains("periodic"), "{err}");
+    let _ = std::fs::remove_dir_all(dir.join("out"));
+    isph::run::run(&cfg).expect("-wcsph run");
+    let head = isph::io::PartHead::read(&dir.join("out/data/Part_Head.ibi4")).unwrap();
+    assert_eq!(head.peri_mode, 1);
+    assert!((head.peri_xinc[0] + len).abs() < 1e-12);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -237,8 +237,8 @@ fn wcsph_tilt(boundary: u32) {
 }
 
 /// `isph run -wcsph -mdbc` end to end on the one-layer tank: Run.out names mDBC, its inferred
-/// normals and the dummy layers it added; the Part files hold the case's particles only; the
-/// no-slip variant is refused by name.
+/// normals and the dummy layers it added; the Part files hold the case's particles only;
+/// `-mdbc_noslip` names its slip mode, and a slip mode DualSPHysics does not have is refused.
 #[test]
 fn wcsph_mdbc_run_logs_its_walls_and_writes_the_case_particles() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
@@ -271,7 +271,11 @@ fn wcsph_mdbc_run_logs_its_walls_and_writes_the_case_particles() {
         "Part files hold the case's particles only"
     );
     cfg.wcsph_overrides.boundary = Some((2, 2));
-    let err = isph::run::run(&cfg).expect_err("no-slip mDBC is not supported");
-    assert!(err.to_string().contains("SlipMode=2"), "{err}");
+    isph::run::run(&cfg).expect("no-slip run");
+    let log = std::fs::read_to_string(dir.join("out/Run.out")).expect("Run.out");
+    assert!(log.contains("SlipMode=\"No-slip\""), "{log}");
+    cfg.wcsph_overrides.boundary = Some((2, 4));
+    let err = isph::run::run(&cfg).expect_err("SlipMode=4 does not exist");
+    assert!(err.to_string().contains("SlipMode=4"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -114,11 +114,49 @@ fn run_tg_on(dp: f64, tmax: f64, gpu: bool) -> TgRun {
         g.download(&mut p).expect("download");
         s.p = p;
     }
-    let nf = s.p.n_fluid();
+    let _ = std::fs::remove_dir_all(&dir);
+    let nb = s.p.n_bound;
+    errors(&s.p.pos[nb..], &s.p.vel[nb..], time, umax, nstep, wall)
+}
+
+fn run_tg_wcsph(dp: f64, tmax: f64) -> TgRun {
+    let dir = std::env::temp_dir().join(format!("isph_tgw_{}_{}", std::process::id(), dp));
+    let case = Case::load(&generate(dp, &dir)).expect("load");
+    isph::wcsph::setup::check_supported(&case).expect("supported");
+    let mut s = isph::wcsph::CpuWcsph::from_case(&case, isph::wcsph::options_for(&case))
+        .expect("WCSPH solver");
+    let t0 = Instant::now();
+    let mut umax = vec![(0.0, 1.0)];
+    let mut nstep = 0;
+    while s.time < tmax - 1e-12 {
+        let dt = s.next_dt().min(tmax - s.time);
+        let rep = s.step(dt).expect("step");
+        assert!(
+            rep.excluded.is_empty(),
+            "no particle may leave a periodic box"
+        );
+        nstep += 1;
+        umax.push((s.time, rep.max_speed));
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let _ = std::fs::remove_dir_all(&dir);
+    let (pos, vel) = (&s.p.pos[s.p.n_bound..], &s.p.vel[s.p.n_bound..]);
+    errors(pos, vel, s.time, umax, nstep, wall)
+}
+
+/// L1/L∞ errors at time `t` and the decay rate fitted to |u|max over t ≥ 0.25 s.
+fn errors(
+    pos: &[[f64; 3]],
+    vel: &[[f64; 3]],
+    t: f64,
+    umax: Vec<(f64, f64)>,
+    steps: u64,
+    wall: f64,
+) -> TgRun {
+    let nf = pos.len();
     let (mut l1, mut linf) = (0.0, 0.0f64);
-    for i in s.p.n_bound..s.p.len() {
-        let ue = exact(&s.p.pos[i], time);
-        let u = s.p.vel[i];
+    for (r, u) in pos.iter().zip(vel) {
+        let ue = exact(r, t);
         let e = ((u[0] - ue[0]).powi(2) + (u[2] - ue[2]).powi(2)).sqrt();
         l1 += e / nf as f64;
         linf = linf.max(e);
@@ -135,10 +173,9 @@ fn run_tg_on(dp: f64, tmax: f64, gpu: bool) -> TgRun {
         (a.0 + (p.0 - mt) * (p.1 - my), a.1 + (p.0 - mt).powi(2))
     });
     let rate = num / den;
-    let _ = std::fs::remove_dir_all(&dir);
     TgRun {
         n: nf,
-        steps: nstep,
+        steps,
         wall,
         umax,
         l1,
@@ -176,6 +213,20 @@ fn taylor_green_40x40_decays_like_the_analytic_vortex() {
     assert_eq!(r.n, 1600);
     assert!(r.rate_err.abs() < 0.01, "decay-rate error {}", r.rate_err);
     assert!(r.l1 < 0.005, "L1 error {} of U", r.l1);
+}
+
+/// WCSPH resolution study (`tools/validate_taylor_green.sh -wcsph`).
+#[test]
+#[ignore]
+fn taylor_green_wcsph() {
+    let tmax = 2.0;
+    let dps: Vec<f64> = std::env::var("ISPH_TG_DPS")
+        .map(|v| v.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .unwrap_or_else(|_| vec![0.04, 0.02, 0.01]);
+    for dp in dps {
+        let r = run_tg_wcsph(dp, tmax);
+        report(dp, &r, tmax);
+    }
 }
 
 /// The resolution study of docs/validation.md (25², 50², 100² to t = 2 s) with the observed

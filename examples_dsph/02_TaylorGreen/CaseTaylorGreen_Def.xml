@@ -47,6 +47,8 @@
             <parameter key="IsphShiftCs" value="0.5" comment="isph only: shifting D = Cs h^2 (Lind's |u|-based form vanishes at the saddle points)" />
             <parameter key="TimeMax" value="2" comment="Time of simulation" units_comment="seconds" />
             <parameter key="TimeOut" value="0.05" comment="Time out data" units_comment="seconds" />
+            <parameter key="RhopOutMin" value="0.7" comment="rho0 = 1: DualSPHysics's defaults 700/1300 would exclude every particle (WCSPH mode)" units_comment="kg/m^3" />
+            <parameter key="RhopOutMax" value="1.3" units_comment="kg/m^3" />
         </parameters>
     </execution>
 </case>

@@ -14,8 +14,9 @@
 
 use rayon::prelude::*;
 
-use crate::sph::grid::{dot, sub, NeighbourList};
+use crate::sph::grid::{dot, NeighbourList};
 use crate::sph::kernel::Kernel;
+use crate::sph::periodic::Periodic;
 
 /// `Shifting` of the case's parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -60,6 +61,7 @@ pub fn concentration(
     rho: &[f64],
     mass: (f64, f64),
     nl: &NeighbourList,
+    per: &Periodic,
 ) -> Vec<Option<([f64; 3], f64)>> {
     (nb..pos.len())
         .into_par_iter()
@@ -68,7 +70,7 @@ pub fn concentration(
             let mut d = 0.0;
             for &j in nl.of(i) {
                 let j = j as usize;
-                let rij = sub(&pos[i], &pos[j]);
+                let rij = per.rij(&pos[i], &pos[j]);
                 let r2 = dot(&rij, &rij);
                 if r2 >= k.support2 || r2 < 1e-18 {
                     continue;
@@ -164,7 +166,17 @@ mod tests {
         let nl = CellGrid::build(&pos, rad, true).neighbours(&pos, rad);
         let rho = vec![1000.0; pos.len()];
         let m = 1000.0 * dp * dp;
-        let conc = concentration(&k, ShiftMode::Full, 0, &|_| true, &pos, &rho, (m, m), &nl);
+        let conc = concentration(
+            &k,
+            ShiftMode::Full,
+            0,
+            &|_| true,
+            &pos,
+            &rho,
+            (m, m),
+            &nl,
+            &Periodic::none(),
+        );
         let vel = vec![[1.0, 0.0, 0.0]; pos.len()];
         let s = Shifting {
             mode: ShiftMode::Full,
@@ -194,12 +206,23 @@ mod tests {
             &rho,
             (m, m),
             &nl,
+            &Periodic::none(),
         );
         assert!(conc[n].is_none(), "second row touches the first");
         assert!(conc[centre - nb].is_some());
         // Free-surface threshold: TFS above the bulk value switches every shift off.
         let s = Shifting { tfs: 2.5, ..s };
-        let conc = concentration(&k, ShiftMode::Full, 0, &|_| true, &pos, &rho, (m, m), &nl);
+        let conc = concentration(
+            &k,
+            ShiftMode::Full,
+            0,
+            &|_| true,
+            &pos,
+            &rho,
+            (m, m),
+            &nl,
+            &Periodic::none(),
+        );
         let d = shifts(&s, k.h, dp, true, dt, &vel, 0, &conc);
         assert!(d.iter().all(|v| *v == [0.0; 3]));
     }

@@ -15,9 +15,11 @@ use rayon::prelude::*;
 
 use crate::sph::grid::{dot, sub, NeighbourList};
 use crate::sph::kernel::Kernel;
+use crate::sph::periodic::Periodic;
 
 use super::fourtakas_ddt::{self, DensityDiffusion};
 use super::lo_shao_laminar_viscosity as laminar;
+use super::mdbc::WallVelocities;
 use super::monaghan_artificial_viscosity as artificial;
 use super::tait_eos::TaitEos;
 
@@ -63,6 +65,8 @@ pub fn sweep(
     rho: &[f64],
     press: &[f64],
     nl: &NeighbourList,
+    per: &Periodic,
+    walls: Option<&WallVelocities>,
     ace: &mut Vec<[f64; 3]>,
     ar: &mut Vec<f64>,
 ) -> SweepMaxima {
@@ -96,7 +100,7 @@ pub fn sweep(
                 if !fluid_i && j_bound {
                     continue; // DBC: boundaries interact with fluid only
                 }
-                let rij = sub(&pi, &pos[j]);
+                let rij = per.rij(&pi, &pos[j]);
                 let r2 = dot(&rij, &rij);
                 if r2 >= k.support2 || r2 < 1e-18 {
                     continue;
@@ -105,10 +109,22 @@ pub fn sweep(
                 let vij = sub(&vi, &vel[j]);
                 let vr = dot(&vij, &rij);
                 let rhoj = rho[j];
-                let mj = if j_bound { c.mass_bound } else { c.mass_fluid };
+                let mut mj = if j_bound { c.mass_bound } else { c.mass_fluid };
+                // mDBC2 walls: an off particle weighs nothing; the viscosity sees the
+                // wall's tangential velocity, the continuity the wall's own.
+                let (vij_visc, vr_visc) = match walls {
+                    Some(w) if j_bound && fluid_i => {
+                        if !w.on[j] {
+                            mj = 0.0;
+                        }
+                        let vv = sub(&vi, &w.visc_vel[j]);
+                        (vv, dot(&vv, &rij))
+                    }
+                    _ => (vij, vr),
+                };
                 // Continuity: ρ_i (m_j/ρ_j) v_ij·∇W, ∇W = F′ r_ij.
                 drho += mj / rhoj * vr * fp;
-                let vr_rr = vr / (r2 + eta2);
+                let vr_rr = vr_visc / (r2 + eta2);
                 viscdt = viscdt.max(vr_rr);
                 if !fluid_i {
                     continue;
@@ -124,7 +140,7 @@ pub fn sweep(
                             alpha
                         };
                         coef -= artificial::pair_coefficient(
-                            al, c.cs0, h, eta2, vr, r2, rhoi, rhoj, mj,
+                            al, c.cs0, h, eta2, vr_visc, r2, rhoi, rhoj, mj,
                         );
                     }
                     WcsphViscosity::Laminar { nu } => {
@@ -137,7 +153,7 @@ pub fn sweep(
                     }
                 }
                 for d in 0..3 {
-                    a[d] += coef * fp * rij[d] + lam * vij[d];
+                    a[d] += coef * fp * rij[d] + lam * vij_visc[d];
                 }
                 sees_bound |= j_bound;
                 if c.ddt.uses_pair(j_bound) {

@@ -1,7 +1,7 @@
 //! Modified dynamic boundary conditions, mDBC (English et al. 2022, "Modified dynamic boundary
 //! conditions (mDBC) for general-purpose smoothed particle hydrodynamics (SPH): application to
 //! tank sloshing, dam break and fish pass problems", Comp. Part. Mech. 9, 1–15), DualSPHysics's
-//! `Boundary=2` with `SlipMode=1` (the wall particles keep the wall's velocity).
+//! `Boundary=2`; with `SlipMode=1` the wall particles keep the wall's velocity.
 //!
 //! Why: with DBC a wall particle's density grows only from its own continuity equation, so
 //! the wall pushes back only once the fluid has compressed it: a still column settles onto its
@@ -32,29 +32,118 @@
 //! mode then adds the same dummy layers behind the walls as ISPH does
 //! ([`crate::sph::wall_layers`]), and they take part in mDBC like drawn wall particles.
 
+//!
+//! `SlipMode=2` (no-slip) and `3` (free slip) follow DualSPHysics 5.4's second mDBC variant
+//! ("mDBC2"), which also sets the velocity the fluid's viscosity sees at a wall particle:
+//!
+//! ```text
+//! submerged: Σ −V_j (x_g − x_j)·∇W > 0 (some fluid in the ghost's support), else the particle
+//!            is off: ρ0, and mass 0 in the fluid's sweep
+//! ρ_g:       Σ V W < 0.1: max(ρ0, Shepard); else the first-order ρ_g where |det A| ≥ 10⁻³ and
+//!            dp²‖A‖∞‖A⁻¹‖∞ ≤ 50, else Shepard
+//! p_b = c0² (ρ_g − ρ0) + ρ0 (g − a_w)·n (x_b − x_g)·n,   ρ_b = ρ0 + p_b / c0²
+//! v_g = Σ V W v_j / Σ V W;   v_b = 2 v_w − v_g (no-slip) or v_g (free slip)
+//! viscosity sees v_b − (v_b·n) n;  continuity sees v_w
+//! ```
+//!
+//! The wall particles' own continuity (which only feeds the Symplectic half step before the
+//! next correction) uses v_w, where DualSPHysics stores v_b in the particle.
+
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 
 use crate::sph::grid::{dot, sub, CellGrid};
 use crate::sph::kernel::Kernel;
+use crate::sph::periodic::Periodic;
 use crate::sph::state::Particles;
 use crate::sph::wall_layers::WallLayers;
 
 /// DualSPHysics's limit on |det A| for the first-order extrapolation.
 const DETERMINANT_LIMIT: f64 = 1e-3;
+/// mDBC2: below this Σ V W the ghost's support is too empty for the first-order density.
+const MDBC2_MIN_KERNEL_SUM: f64 = 0.1;
+/// mDBC2: the largest scaled condition number dp²‖A‖∞‖A⁻¹‖∞ for the first-order density.
+const MDBC2_MAX_CONDITION: f64 = 50.0;
+
+/// DualSPHysics's `SlipMode` of mDBC.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MdbcSlip {
+    /// 1, "DBC vel=0": the wall particles keep the wall's velocity.
+    Vel0,
+    /// 2: the viscosity sees the tangential part of 2 v_w − v_g.
+    NoSlip,
+    /// 3: the viscosity sees the tangential part of v_g.
+    FreeSlip,
+}
+
+impl MdbcSlip {
+    /// From the case's `SlipMode` (1, 2, 3).
+    pub fn from_param(slip_mode: u32) -> Option<MdbcSlip> {
+        match slip_mode {
+            1 => Some(MdbcSlip::Vel0),
+            2 => Some(MdbcSlip::NoSlip),
+            3 => Some(MdbcSlip::FreeSlip),
+            _ => None,
+        }
+    }
+
+    /// DualSPHysics's name in Run.out.
+    pub fn name(self) -> &'static str {
+        match self {
+            MdbcSlip::Vel0 => "DBC vel=0",
+            MdbcSlip::NoSlip => "No-slip",
+            MdbcSlip::FreeSlip => "Free slip",
+        }
+    }
+}
+
+/// What no-slip and free-slip walls give the fluid's force sweep, per boundary particle.
+#[derive(Clone, Debug, Default)]
+pub struct WallVelocities {
+    /// The velocity the viscosity sees (tangential to the wall).
+    pub visc_vel: Vec<[f64; 3]>,
+    /// False where the ghost node has no fluid: the particle is off (mass 0 in the sweep).
+    pub on: Vec<bool>,
+}
+
+/// What the correction reads from the run.
+pub struct GhostInputs<'a> {
+    pub kernel: &'a Kernel,
+    pub dim2: bool,
+    pub dp: f64,
+    pub pos: &'a [[f64; 3]],
+    /// Velocities of every particle (a wall particle's is its wall's).
+    pub vel: &'a [[f64; 3]],
+    /// Unit normals of the boundary particles (`Particles::wall_normal`).
+    pub normal: &'a [[f64; 3]],
+    /// The neighbour-list grid: every particle within half a cell margin of `pos`.
+    pub grid: &'a CellGrid,
+    pub periodic: &'a Periodic,
+    pub mass_fluid: f64,
+    pub rho0: f64,
+    pub cs0: f64,
+    pub gravity: [f64; 3],
+    /// Acceleration of every boundary particle (zero on fixed walls); mDBC2's pressure clone
+    /// uses g − a_w.
+    pub wall_acc: &'a [[f64; 3]],
+}
 
 /// The mDBC state of a run: each boundary particle's distance to the wall surface. The
 /// direction is `Particles::wall_normal`, which the boundary motion turns with the body.
 #[derive(Clone, Debug)]
 pub struct Mdbc {
     /// |N_b| per boundary particle (case particles and dummies); 0: not corrected (deep in a
-    /// thick wall, or nothing known), such a particle keeps its DBC density.
+    /// thick wall, or nothing known), such a particle keeps its DBC density and, with mDBC2,
+    /// the wall's velocity.
     dist: Vec<f64>,
+    slip: MdbcSlip,
+    /// mDBC2's wall velocities (empty with `Vel0`).
+    walls: WallVelocities,
 }
 
 impl Mdbc {
     /// Takes the offsets N_b of every boundary particle (see [`offsets`]) and stores their
     /// directions in `p.wall_normal`, so that they turn with moving walls.
-    pub fn new(offsets: &[[f64; 3]], p: &mut Particles) -> Mdbc {
+    pub fn new(offsets: &[[f64; 3]], p: &mut Particles, slip: MdbcSlip) -> Mdbc {
         let mut dist = vec![0.0; p.n_bound];
         for (b, n) in offsets.iter().enumerate().take(p.n_bound) {
             let d = dot(n, n).sqrt();
@@ -65,7 +154,15 @@ impl Mdbc {
                 p.wall_normal[b] = [0.0; 3];
             }
         }
-        Mdbc { dist }
+        let walls = if slip == MdbcSlip::Vel0 {
+            WallVelocities::default()
+        } else {
+            WallVelocities {
+                visc_vel: p.vel[..p.n_bound].to_vec(),
+                on: vec![true; p.n_bound],
+            }
+        };
+        Mdbc { dist, slip, walls }
     }
 
     /// Boundary particles that get a density from their ghost node.
@@ -73,50 +170,107 @@ impl Mdbc {
         self.dist.iter().filter(|&&d| d > 0.0).count()
     }
 
-    /// Replaces the density of every corrected boundary particle by its ghost node's
-    /// extrapolation. `grid` must hold every particle at positions no further than half a
-    /// cell margin from `pos` (the neighbour-list grid with its skin).
-    #[allow(clippy::too_many_arguments)]
-    pub fn correct(
-        &self,
-        k: &Kernel,
-        dim2: bool,
-        pos: &[[f64; 3]],
-        normal: &[[f64; 3]],
-        rho: &mut [f64],
-        mass_fluid: f64,
-        rho0: f64,
-        grid: &CellGrid,
-    ) {
+    pub fn slip(&self) -> MdbcSlip {
+        self.slip
+    }
+
+    /// The wall velocities of the last correction; `None` with `SlipMode=1`.
+    pub fn wall_velocities(&self) -> Option<&WallVelocities> {
+        (self.slip != MdbcSlip::Vel0).then_some(&self.walls)
+    }
+
+    /// Replaces the density of every corrected boundary particle by its ghost node's value
+    /// (and, with mDBC2, sets the wall velocities the fluid sees).
+    pub fn correct(&mut self, inp: &GhostInputs<'_>, rho: &mut [f64]) {
         use rayon::prelude::*;
         let nb = self.dist.len();
         let (bound, fluid_rho) = rho.split_at_mut(nb);
-        let fluid_pos = &pos[nb..];
-        bound
-            .par_iter_mut()
-            .enumerate()
+        let fluid = FluidNear {
+            grid: inp.grid,
+            nb,
+            pos: &inp.pos[nb..],
+            vel: &inp.vel[nb..],
+            rho: fluid_rho,
+            periodic: inp.periodic,
+        };
+        let dist = &self.dist;
+        let slip = self.slip;
+        // (ρ_b, viscosity velocity, on) per boundary particle.
+        let out: Vec<Option<(f64, [f64; 3], bool)>> = (0..nb)
+            .into_par_iter()
             .with_min_len(64)
-            .for_each(|(b, rb)| {
-                let d = self.dist[b];
+            .map(|b| {
+                let d = dist[b];
                 if d == 0.0 {
-                    return;
+                    return None;
                 }
-                let n = normal[b];
-                let xb = pos[b];
-                let g = [
-                    xb[0] + 2.0 * d * n[0],
-                    xb[1] + 2.0 * d * n[1],
-                    xb[2] + 2.0 * d * n[2],
-                ];
-                let fluid = FluidNear {
-                    grid,
-                    nb,
-                    pos: fluid_pos,
-                    rho: fluid_rho,
-                };
-                *rb = ghost_density(k, dim2, &g, &xb, &fluid, mass_fluid, rho0);
-            });
+                let n = inp.normal[b];
+                let xb = inp.pos[b];
+                let dpos = [-2.0 * d * n[0], -2.0 * d * n[1], -2.0 * d * n[2]];
+                let mut g = [xb[0] - dpos[0], xb[1] - dpos[1], xb[2] - dpos[2]];
+                inp.periodic.wrap(&mut g);
+                let sums = GhostSums::gather(inp.kernel, inp.dim2, &g, &fluid, inp.mass_fluid);
+                Some(match slip {
+                    MdbcSlip::Vel0 => (sums.extrapolated_density(&dpos, inp.rho0), [0.0; 3], true),
+                    _ => mdbc2_wall(inp, &sums, b, &n, &dpos, slip),
+                })
+            })
+            .collect();
+        for (b, o) in out.into_iter().enumerate() {
+            if let Some((r, v, on)) = o {
+                bound[b] = r;
+                if slip != MdbcSlip::Vel0 {
+                    self.walls.visc_vel[b] = v;
+                    self.walls.on[b] = on;
+                }
+            } else if slip != MdbcSlip::Vel0 {
+                self.walls.visc_vel[b] = inp.vel[b];
+            }
+        }
     }
+}
+
+/// mDBC2's density, viscosity velocity and on/off state of boundary particle `b` (module doc).
+fn mdbc2_wall(
+    inp: &GhostInputs<'_>,
+    sums: &GhostSums,
+    b: usize,
+    n: &[f64; 3],
+    dpos: &[f64; 3],
+    slip: MdbcSlip,
+) -> (f64, [f64; 3], bool) {
+    let vw = inp.vel[b];
+    let tangential = |v: [f64; 3]| {
+        let vn = dot(&v, n);
+        [v[0] - vn * n[0], v[1] - vn * n[1], v[2] - vn * n[2]]
+    };
+    if sums.submerged <= 0.0 {
+        return (inp.rho0, tangential(vw), false);
+    }
+    let rho0 = inp.rho0;
+    let shepard = sums.rhs[0] / sums.a[0][0];
+    let rho_g = if sums.a[0][0] < MDBC2_MIN_KERNEL_SUM {
+        shepard.max(rho0)
+    } else {
+        sums.first_order(inp.dp).map_or(shepard, |sol| sol[0])
+    };
+    let force = [
+        inp.gravity[0] - inp.wall_acc[b][0],
+        inp.gravity[1] - inp.wall_acc[b][1],
+        inp.gravity[2] - inp.wall_acc[b][2],
+    ];
+    let c2 = inp.cs0 * inp.cs0;
+    let p_b = c2 * (rho_g - rho0) + rho0 * dot(&force, n) * dot(dpos, n);
+    let vg = sums.shepard_velocity(inp.dim2);
+    let v_b = match slip {
+        MdbcSlip::NoSlip => [
+            2.0 * vw[0] - vg[0],
+            2.0 * vw[1] - vg[1],
+            2.0 * vw[2] - vg[2],
+        ],
+        _ => vg,
+    };
+    (rho0 + p_b / c2, tangential(v_b), true)
 }
 
 /// The fluid particles around a point, from the run's cell grid (indices ≥ `nb`).
@@ -124,92 +278,163 @@ struct FluidNear<'a> {
     grid: &'a CellGrid,
     nb: usize,
     pos: &'a [[f64; 3]],
+    vel: &'a [[f64; 3]],
     rho: &'a [f64],
+    periodic: &'a Periodic,
 }
 
 impl FluidNear<'_> {
-    fn for_each(&self, p: &[f64; 3], mut f: impl FnMut(&[f64; 3], f64)) {
+    /// Calls `f(x_p − x_j, v_j, ρ_j)` for the fluid around `p` (nearest images).
+    fn for_each(&self, p: &[f64; 3], mut f: impl FnMut(&[f64; 3], &[f64; 3], f64)) {
         self.grid.for_each_near(p, |j| {
             if j >= self.nb {
-                f(&self.pos[j - self.nb], self.rho[j - self.nb]);
+                let k = j - self.nb;
+                f(
+                    &self.periodic.rij(p, &self.pos[k]),
+                    &self.vel[k],
+                    self.rho[k],
+                );
             }
         });
     }
 }
 
-/// The density mDBC gives a boundary particle at `xb` from its ghost node `g` (module doc).
-fn ghost_density(
-    k: &Kernel,
+/// The kernel sums over the fluid around a ghost node (module doc): the matrix A and right-hand
+/// side of the first-order system, Σ V W v, and mDBC2's submersion sum.
+struct GhostSums {
+    /// Rows/columns: 1, then the axes in use (x, z in 2-D; x, y, z in 3-D).
+    a: [[f64; 4]; 4],
+    rhs: [f64; 4],
+    vel: [f64; 3],
+    submerged: f64,
     dim2: bool,
-    g: &[f64; 3],
-    xb: &[f64; 3],
-    fluid: &FluidNear<'_>,
-    m: f64,
-    rho0: f64,
-) -> f64 {
-    // Rows/columns: 1, then the axes in use (x, z in 2-D; x, y, z in 3-D).
-    let axes: &[usize] = if dim2 { &[0, 2] } else { &[0, 1, 2] };
-    let nd = axes.len() + 1;
-    let mut a = [[0.0f64; 4]; 4];
-    let mut rhs = [0.0f64; 4];
-    fluid.for_each(g, |xj, rhoj| {
-        let rgj = sub(g, xj);
-        let r2 = dot(&rgj, &rgj);
-        if r2 >= k.support2 {
-            return;
-        }
-        let r = r2.sqrt();
-        let w = k.w(r);
-        // ∇_g W = F′(r) (x_g − x_j); both kernels' F′ is finite at r = 0.
-        let fp = k.fp(r);
-        let v = m / rhoj;
-        let mut row = [0.0f64; 4]; // W, ∇W (axes)
-        let mut col = [0.0f64; 4]; // 1, (x_j − x_g) (axes)
-        row[0] = w;
-        col[0] = 1.0;
-        for (c, &ax) in axes.iter().enumerate() {
-            row[c + 1] = fp * rgj[ax];
-            col[c + 1] = -rgj[ax];
-        }
-        for i in 0..nd {
-            rhs[i] += m * row[i];
-            for jj in 0..nd {
-                a[i][jj] += v * row[i] * col[jj];
-            }
-        }
-    });
-    let first_order = |sol: &[f64]| -> f64 {
-        // ρ_b = ρ_g + ∇ρ·(x_b − x_g)
-        let mut r = sol[0];
-        for (c, &ax) in axes.iter().enumerate() {
-            r += sol[c + 1] * (xb[ax] - g[ax]);
-        }
-        r
-    };
-    let solved = if dim2 {
-        let am = Matrix3::from_fn(|i, j| a[i][j]);
-        if am.determinant().abs() >= DETERMINANT_LIMIT {
-            am.try_inverse()
-                .map(|inv| inv * Vector3::new(rhs[0], rhs[1], rhs[2]))
-                .map(|s| first_order(s.as_slice()))
+}
+
+impl GhostSums {
+    fn axes(&self) -> &'static [usize] {
+        if self.dim2 {
+            &[0, 2]
         } else {
-            None
+            &[0, 1, 2]
         }
-    } else {
-        let am = Matrix4::from_fn(|i, j| a[i][j]);
-        if am.determinant().abs() >= DETERMINANT_LIMIT {
-            am.try_inverse()
-                .map(|inv| inv * Vector4::new(rhs[0], rhs[1], rhs[2], rhs[3]))
-                .map(|s| first_order(s.as_slice()))
-        } else {
-            None
-        }
-    };
-    match solved {
-        Some(r) if r.is_finite() => r,
-        _ if a[0][0] > 0.0 => rhs[0] / a[0][0],
-        _ => rho0,
     }
+
+    fn gather(k: &Kernel, dim2: bool, g: &[f64; 3], fluid: &FluidNear<'_>, m: f64) -> GhostSums {
+        let mut s = GhostSums {
+            a: [[0.0; 4]; 4],
+            rhs: [0.0; 4],
+            vel: [0.0; 3],
+            submerged: 0.0,
+            dim2,
+        };
+        let axes = s.axes();
+        let nd = axes.len() + 1;
+        fluid.for_each(g, |rgj, vj, rhoj| {
+            let r2 = dot(rgj, rgj);
+            if r2 >= k.support2 {
+                return;
+            }
+            let r = r2.sqrt();
+            let w = k.w(r);
+            // ∇_g W = F′(r) (x_g − x_j); both kernels' F′ is finite at r = 0.
+            let fp = k.fp(r);
+            let v = m / rhoj;
+            let mut row = [0.0f64; 4]; // W, ∇W (axes)
+            let mut col = [0.0f64; 4]; // 1, (x_j − x_g) (axes)
+            row[0] = w;
+            col[0] = 1.0;
+            for (c, &ax) in axes.iter().enumerate() {
+                row[c + 1] = fp * rgj[ax];
+                col[c + 1] = -rgj[ax];
+            }
+            for ((rhs, a_row), &ri) in s.rhs.iter_mut().zip(&mut s.a).zip(&row).take(nd) {
+                *rhs += m * ri;
+                for (a, &cj) in a_row.iter_mut().zip(&col).take(nd) {
+                    *a += v * ri * cj;
+                }
+            }
+            for (sv, &c) in s.vel.iter_mut().zip(vj) {
+                *sv += v * w * c;
+            }
+            s.submerged -= v * fp * r2;
+        });
+        s
+    }
+
+    /// The solution (ρ_g, ∇ρ_g) of the first-order system where |det A| ≥ 10⁻³ and, when
+    /// `cond_dp` is given, dp²‖A‖∞‖A⁻¹‖∞ ≤ 50 (mDBC2's limit; the dp makes it dimensionless).
+    fn solve(&self, cond_dp: Option<f64>) -> Option<Vec<f64>> {
+        let (a, rhs) = (&self.a, &self.rhs);
+        let cond_ok = |norm_a: f64, norm_inv: f64| {
+            cond_dp.is_none_or(|dp| dp * dp * norm_a * norm_inv <= MDBC2_MAX_CONDITION)
+        };
+        if self.dim2 {
+            let am = Matrix3::from_fn(|i, j| a[i][j]);
+            if am.determinant().abs() < DETERMINANT_LIMIT {
+                return None;
+            }
+            let inv = am.try_inverse()?;
+            cond_ok(inf_norm(&am), inf_norm(&inv)).then(|| {
+                (inv * Vector3::new(rhs[0], rhs[1], rhs[2]))
+                    .as_slice()
+                    .to_vec()
+            })
+        } else {
+            let am = Matrix4::from_fn(|i, j| a[i][j]);
+            if am.determinant().abs() < DETERMINANT_LIMIT {
+                return None;
+            }
+            let inv = am.try_inverse()?;
+            cond_ok(inf_norm(&am), inf_norm(&inv)).then(|| {
+                (inv * Vector4::new(rhs[0], rhs[1], rhs[2], rhs[3]))
+                    .as_slice()
+                    .to_vec()
+            })
+        }
+    }
+
+    /// mDBC2's first-order solution (with its condition-number limit).
+    fn first_order(&self, dp: f64) -> Option<Vec<f64>> {
+        self.solve(Some(dp))
+            .filter(|s| s.iter().all(|x| x.is_finite()))
+    }
+
+    /// `SlipMode=1`: ρ_g + ∇ρ_g·(x_b − x_g), the Shepard mean where the system is near
+    /// singular, ρ0 without fluid.
+    fn extrapolated_density(&self, dpos: &[f64; 3], rho0: f64) -> f64 {
+        let solved = self.solve(None).map(|sol| {
+            let mut r = sol[0];
+            for (c, &ax) in self.axes().iter().enumerate() {
+                r += sol[c + 1] * dpos[ax];
+            }
+            r
+        });
+        match solved {
+            Some(r) if r.is_finite() => r,
+            _ if self.a[0][0] > 0.0 => self.rhs[0] / self.a[0][0],
+            _ => rho0,
+        }
+    }
+
+    /// Σ V W v / Σ V W (no y component in 2-D).
+    fn shepard_velocity(&self, dim2: bool) -> [f64; 3] {
+        let s = self.a[0][0];
+        if s <= 0.0 {
+            return [0.0; 3];
+        }
+        [
+            self.vel[0] / s,
+            if dim2 { 0.0 } else { self.vel[1] / s },
+            self.vel[2] / s,
+        ]
+    }
+}
+
+/// The largest absolute row sum.
+fn inf_norm<const D: usize>(m: &nalgebra::SMatrix<f64, D, D>) -> f64 {
+    m.row_iter()
+        .map(|r| r.iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
 }
 
 /// The offset N_b from every boundary particle of `p` (case particles, then the dummies of
@@ -303,17 +528,24 @@ mod tests {
             }
         }
         let rho_j: Vec<f64> = pos.iter().map(rho).collect();
+        let vel = vec![[0.0; 3]; pos.len()];
         let grid = CellGrid::build(&pos, k.support, dim2);
         let fluid = FluidNear {
             grid: &grid,
             nb: 0,
             pos: &pos,
+            vel: &vel,
             rho: &rho_j,
+            periodic: &Periodic::none(),
+        };
+        let density = |g: &[f64; 3], xb: &[f64; 3]| {
+            let dpos = sub(xb, g);
+            GhostSums::gather(&k, dim2, g, &fluid, m).extrapolated_density(&dpos, 1000.0)
         };
         for d in [0.5 * dp, 1.5 * dp] {
             let xb = [0.3 * dp, 0.0, -d];
             let g = [0.3 * dp, 0.0, d];
-            let got = ghost_density(&k, dim2, &g, &xb, &fluid, m, 1000.0);
+            let got = density(&g, &xb);
             let want = rho(&xb);
             assert!(
                 (got - want).abs() < 1e-9 * want,
@@ -321,10 +553,7 @@ mod tests {
             );
         }
         let far = [10.0, 0.0, 10.0];
-        assert_eq!(
-            ghost_density(&k, dim2, &far, &far, &fluid, m, 1000.0),
-            1000.0
-        );
+        assert_eq!(density(&far, &far), 1000.0);
     }
 
     #[test]

@@ -7,7 +7,7 @@ use crate::sph::state::Particles;
 use super::dualsphysics_shifting::{ShiftMode, Shifting};
 use super::fourtakas_ddt::DensityDiffusion;
 use super::interaction::WcsphViscosity;
-use super::mdbc::{self, Mdbc};
+use super::mdbc::{self, Mdbc, MdbcSlip};
 use super::step::{CpuWcsph, TimeStepping, WcsphOptions, WcsphPhysics};
 
 /// DualSPHysics's formulation options of the command line that the WCSPH mode honours
@@ -100,20 +100,16 @@ pub fn check_supported(case: &Case) -> Result<(), String> {
     if case.blocks.iter().any(|b| b.kind == BlockKind::Floating) {
         return Err("floating bodies are not supported by the WCSPH mode yet".into());
     }
-    if case.params.periodic.any() {
-        return Err(
-            "periodic boundaries (XPeriodicIncZ, XZPeriodic, ... in <parameters>) are not \
-             supported by the WCSPH mode (-wcsph) yet; run the case in ISPH"
-                .into(),
-        );
-    }
+    // The search radius of CpuWcsph: the support plus the neighbour list's 0.2 dp skin.
+    case.periodic()
+        .check_radius(2.0 * case.h + 0.2 * case.dp)
+        .map_err(|e| format!("{}: {e}", case.name))?;
     match (case.params.boundary, case.params.slip_mode) {
-        (1, _) | (2, 1) => {}
+        (1, _) | (2, 1..=3) => {}
         (2, s) => {
             return Err(format!(
-                "SlipMode={s} ({}) is not supported by the WCSPH mode's mDBC yet; only \
-                 SlipMode=1 (the wall velocity, DualSPHysics's \"DBC vel=0\")",
-                if s == 2 { "no-slip" } else { "free-slip" }
+                "SlipMode={s} is not a DualSPHysics mDBC slip mode (1 DBC vel=0, 2 no-slip, \
+                 3 free slip)"
             ))
         }
         (b, _) => {
@@ -155,6 +151,7 @@ pub fn physics(case: &Case) -> WcsphPhysics {
         mass_fluid: case.massfluid,
         domain_min: case.map_pos_min,
         domain_max: case.map_pos_max,
+        periodic: case.periodic(),
     }
 }
 
@@ -169,7 +166,14 @@ impl CpuWcsph {
         let nb = case.n_bound();
         let mdbc = case.params.boundary == 2;
         let layers = if mdbc {
-            crate::sph::wall_layers::generate(&case.pos, nb, case.dp, kernel.support, case.data2d)
+            crate::sph::wall_layers::generate_periodic(
+                &case.pos,
+                nb,
+                case.dp,
+                kernel.support,
+                case.data2d,
+                &case.periodic(),
+            )
         } else {
             crate::sph::wall_layers::WallLayers {
                 dummies: Vec::new(),
@@ -193,7 +197,8 @@ impl CpuWcsph {
                 kernel.support,
                 case.data2d,
             );
-            Mdbc::new(&off, &mut p)
+            let slip = MdbcSlip::from_param(case.params.slip_mode).unwrap_or(MdbcSlip::Vel0);
+            Mdbc::new(&off, &mut p, slip)
         });
         // After the normals are set: the motion turns them with the body.
         let motion = crate::motion::MovingBoundary::new(case, &p);
@@ -216,7 +221,8 @@ pub fn log_lines(case: &Case, opts: &WcsphOptions) -> Vec<String> {
         TimeStepping::Symplectic => "StepAlgorithm=\"Symplectic\"".to_string(),
     }];
     if case.params.boundary == 2 {
-        l.push("Boundary=\"mDBC\"\n  SlipMode=\"DBC vel=0\"".into());
+        let slip = MdbcSlip::from_param(case.params.slip_mode).unwrap_or(MdbcSlip::Vel0);
+        l.push(format!("Boundary=\"mDBC\"\n  SlipMode=\"{}\"", slip.name()));
         l.push(
             if case.bound_normals.is_some() {
                 "  mDBC-Normals=\"from the case (BoundNor)\""

@@ -16,13 +16,14 @@ use std::time::Instant;
 use crate::isph::step::{StageTimes, StepError, StepReport};
 use crate::sph::grid::{dot, CellGrid, NeighbourList};
 use crate::sph::kernel::Kernel;
+use crate::sph::periodic::Periodic;
 use crate::sph::state::Particles;
 
 use super::dualsphysics_dt::{dt_clamped, DtInputs};
 use super::dualsphysics_shifting::{self as shifting, Shifting};
 use super::fourtakas_ddt::DensityDiffusion;
 use super::interaction::{self, SweepConstants, SweepMaxima, WcsphViscosity};
-use super::mdbc::Mdbc;
+use super::mdbc::{GhostInputs, Mdbc};
 use super::symplectic::SymplecticState;
 use super::tait_eos::TaitEos;
 use super::verlet::VerletState;
@@ -67,9 +68,11 @@ pub struct WcsphPhysics {
     pub gravity: [f64; 3],
     pub mass_bound: f64,
     pub mass_fluid: f64,
-    /// Simulation domain; fluid leaving it is excluded.
+    /// Simulation domain; fluid leaving it is excluded (except through a periodic face).
     pub domain_min: [f64; 3],
     pub domain_max: [f64; 3],
+    /// Periodic faces of the domain (wrap instead of exclusion), as in ISPH.
+    pub periodic: Periodic,
 }
 
 /// The CPU WCSPH solver: particle state (DBC: the case's walls only; mDBC: with the generated
@@ -94,6 +97,8 @@ pub struct CpuWcsph {
     pub motion: Option<crate::motion::MovingBoundary>,
     /// `Boundary=2`: the wall densities from the ghost nodes (`None`: DBC).
     pub mdbc: Option<Mdbc>,
+    /// Acceleration of each boundary particle at the last motion step (mDBC2's pressure clone).
+    wall_acc: Vec<[f64; 3]>,
     consts: SweepConstants,
     verlet: VerletState,
     sym: SymplecticState,
@@ -152,6 +157,7 @@ impl CpuWcsph {
         let mut s = CpuWcsph {
             motion: None,
             mdbc: None,
+            wall_acc: vec![[0.0; 3]; p.n_bound],
             grid: None,
             verlet: VerletState::new(&p.vel, &rho, steps),
             sym: SymplecticState::default(),
@@ -253,17 +259,23 @@ impl CpuWcsph {
     fn interact(&mut self, with_mdbc: bool) -> (f64, f64) {
         let t0 = Instant::now();
         self.update_neighbours();
-        if let (true, Some(m), Some(grid)) = (with_mdbc, &self.mdbc, &self.grid) {
-            m.correct(
-                &self.kernel,
-                self.phys.dim2,
-                &self.p.pos,
-                &self.p.wall_normal,
-                &mut self.rho,
-                self.phys.mass_fluid,
-                self.phys.rho0,
+        if let (true, Some(m), Some(grid)) = (with_mdbc, &mut self.mdbc, &self.grid) {
+            let inputs = GhostInputs {
+                kernel: &self.kernel,
+                dim2: self.phys.dim2,
+                dp: self.phys.dp,
+                pos: &self.p.pos,
+                vel: &self.p.vel,
+                normal: &self.p.wall_normal,
                 grid,
-            );
+                periodic: &self.phys.periodic,
+                mass_fluid: self.phys.mass_fluid,
+                rho0: self.phys.rho0,
+                cs0: self.consts.cs0,
+                gravity: self.phys.gravity,
+                wall_acc: &self.wall_acc,
+            };
+            m.correct(&inputs, &mut self.rho);
         }
         let eos = self.eos;
         self.p
@@ -281,6 +293,8 @@ impl CpuWcsph {
             &self.rho,
             &self.p.press,
             &self.nl,
+            &self.phys.periodic,
+            self.mdbc.as_ref().and_then(|m| m.wall_velocities()),
             &mut self.ace,
             &mut self.ar,
         );
@@ -297,6 +311,7 @@ impl CpuWcsph {
                 &self.rho,
                 (self.consts.mass_bound, self.consts.mass_fluid),
                 &self.nl,
+                &self.phys.periodic,
             );
         }
         self.vel_max = self.p.vel[nb..]
@@ -328,7 +343,8 @@ impl CpuWcsph {
                 });
         if stale {
             let rad = self.kernel.support + self.skin();
-            let grid = CellGrid::build(&self.p.pos, rad, self.phys.dim2);
+            let grid =
+                CellGrid::build_periodic(&self.p.pos, rad, self.phys.dim2, &self.phys.periodic);
             self.nl = grid.neighbours(&self.p.pos, rad);
             self.grid = Some(grid);
             self.nl_pos.clone_from(&self.p.pos);
@@ -377,6 +393,7 @@ impl CpuWcsph {
                     &self.ar,
                 );
                 self.apply_shift(&shift);
+                self.wrap_fluid();
                 self.move_boundaries(self.time, self.time + dt);
             }
             TimeStepping::Symplectic => {
@@ -392,6 +409,7 @@ impl CpuWcsph {
                     &self.ace,
                     &self.ar,
                 );
+                self.wrap_fluid();
                 self.move_boundaries(self.time, self.time + 0.5 * dt);
                 let ti = self.interact(false);
                 add(&mut times, ti);
@@ -409,6 +427,7 @@ impl CpuWcsph {
                     &self.ar,
                 );
                 self.apply_shift(&shift);
+                self.wrap_fluid();
                 self.move_boundaries(self.time + 0.5 * dt, self.time + dt);
                 self.sym_dt = dt_p.min(dt_c);
             }
@@ -458,6 +477,17 @@ impl CpuWcsph {
         }
     }
 
+    /// Brings fluid that left through a periodic face back in through the opposite one (the
+    /// Symplectic corrector starts again from the positions before the predictor, which are
+    /// inside, so wrapping after each move is enough).
+    fn wrap_fluid(&mut self) {
+        let per = self.phys.periodic;
+        if per.any() {
+            let nb = self.p.n_bound;
+            self.p.pos[nb..].par_iter_mut().for_each(|r| per.wrap(r));
+        }
+    }
+
     /// Moving particles to their place at `t1`, with velocity Δr/Δt since `t0`.
     fn move_boundaries(&mut self, t0: f64, t1: f64) {
         if let Some(m) = &self.motion {
@@ -467,7 +497,7 @@ impl CpuWcsph {
                 &mut self.p,
                 crate::motion::boundary::WallKinematics {
                     vel: None,
-                    acc: None,
+                    acc: Some(&mut self.wall_acc),
                 },
             );
         }
@@ -479,7 +509,9 @@ impl CpuWcsph {
         let nb = self.p.n_bound;
         let n = self.p.len();
         let (lo, hi) = (self.phys.domain_min, self.phys.domain_max);
-        let axes: &[usize] = if self.phys.dim2 { &[0, 2] } else { &[0, 1, 2] };
+        let all: &[usize] = if self.phys.dim2 { &[0, 2] } else { &[0, 1, 2] };
+        let per = self.phys.periodic.axis;
+        let axes: Vec<usize> = all.iter().copied().filter(|&a| !per[a]).collect();
         let rhop = self.opts.rhop_out;
         // 0 keep, 1 density, 2 position, 3 non-finite.
         let flags: Vec<u8> = (0..n)

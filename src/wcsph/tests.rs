@@ -314,7 +314,7 @@ fn dualsphysics_shifting_runs_the_dam_break() {
 /// Bad input is refused with a message, not a panic.
 #[test]
 fn unsupported_cases_are_refused() {
-    for (boundary, slip) in [(2, 2), (2, 3), (3, 1)] {
+    for (boundary, slip) in [(2, 0), (2, 4), (3, 1)] {
         let mut case = super::cases::dambreak_val2d(0.1);
         case.params.boundary = boundary;
         case.params.slip_mode = slip;
@@ -338,4 +338,94 @@ fn unsupported_cases_are_refused() {
         "{log}"
     );
     assert!(log.contains("VerletSteps=40"), "{log}");
+}
+
+/// A doubly periodic unit square of fluid (20² particles, no walls, no gravity) holding the
+/// shear wave u_x = U sin 2πz. On the lattice the sums are translation-invariant, so through
+/// periodic faces every particle must see the same field: dρ/dt = 0 (the pairs at ±Δx cancel
+/// only if the ones across the x faces are found), and a_x / sin 2πz one value for all (the
+/// rows next to the z faces would lose a third of their Laplacian otherwise), close to the
+/// continuum −ν (2π)² (SPH's Laplacian of a mode with k h = 0.41 on the lattice, h = 1.3 dp:
+/// measured −4.9 %, bound 8 %). A uniform flow
+/// then carries the particles through the faces for a few dp: none is excluded, all stay in
+/// the box, and density and velocity stay uniform.
+#[test]
+fn periodic_faces_see_the_field_across_and_wrap_the_particles() {
+    let (n, dp, nu) = (20usize, 0.05, 0.01);
+    let mut pos = Vec::new();
+    for k in 0..n {
+        for i in 0..n {
+            pos.push([i as f64 * dp, 0.0, k as f64 * dp]);
+        }
+    }
+    let mut case = Case::from_particles("PeriodicShear", true, pos, 0, dp, 1.3 * dp);
+    case.gravity = [0.0; 3];
+    case.params.viscosity = Viscosity::Laminar { nu };
+    case.params.density_dt = 0;
+    case.params.periodic = crate::case::PeriodicKeys {
+        axis: [true, false, true],
+        cross: [[0.0; 3]; 3],
+    };
+    case.map_pos_min = [-0.5 * dp, 0.0, -0.5 * dp];
+    case.map_pos_max = [1.0 - 0.5 * dp, 0.0, 1.0 - 0.5 * dp];
+    let k2 = (2.0 * std::f64::consts::PI).powi(2);
+    case.vel = case
+        .pos
+        .iter()
+        .map(|r| [(2.0 * std::f64::consts::PI * r[2]).sin() as f32, 0.0, 0.0])
+        .collect();
+    let s = solver(&case);
+    let (ace, ar) = s.forces();
+    let ar_max = ar.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+    assert!(ar_max < 1e-9, "dρ/dt of a divergence-free shear: {ar_max}");
+    let ratios: Vec<f64> = (0..s.p.len())
+        .filter(|&i| s.p.vel[i][0].abs() > 0.3)
+        .map(|i| ace[i][0] / s.p.vel[i][0])
+        .collect();
+    let (lo, hi) = ratios
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &r| {
+            (a.min(r), b.max(r))
+        });
+    // The velocities are the case's f32: 1e-5 is their rounding, a missed neighbour row is 30 %.
+    assert!(
+        (hi - lo).abs() < 1e-5 * lo.abs(),
+        "a_x/u_x from {lo} to {hi}"
+    );
+    let want = -nu * k2;
+    assert!(
+        (lo / want - 1.0).abs() < 0.08,
+        "a_x/u_x {lo} against {want}"
+    );
+    assert!(
+        ace.iter().all(|a| a[2].abs() < 1e-9),
+        "no pressure gradient"
+    );
+
+    case.vel = vec![[0.7, 0.0, 0.3]; case.pos.len()];
+    let mut s = solver(&case);
+    for _ in 0..50 {
+        let rep = s.step(2e-3).expect("step");
+        assert!(rep.excluded.is_empty(), "a particle left the periodic box");
+    }
+    assert_eq!(s.p.n_fluid(), n * n);
+    for (r, v) in s.p.pos.iter().zip(&s.p.vel) {
+        for a in [0, 2] {
+            assert!(
+                r[a] >= case.map_pos_min[a] && r[a] < case.map_pos_max[a],
+                "{r:?}"
+            );
+        }
+        assert!(
+            (v[0] - 0.7).abs() < 1e-7 && (v[2] - 0.3).abs() < 1e-7,
+            "{v:?}"
+        );
+    }
+    let moved = s.p.pos[0][0];
+    assert!(
+        (moved - 0.07).abs() < 1e-7,
+        "particle 0 at {:?}",
+        s.p.pos[0]
+    );
+    assert!(s.density().iter().all(|&d| (d - 1000.0).abs() < 1e-6));
 }
