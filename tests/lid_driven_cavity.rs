@@ -543,3 +543,82 @@ fn cavity_validate() {
         eprintln!("plot: {png}");
     }
 }
+
+/// The cavity in the WCSPH mode (`isph run -wcsph`: DualSPHysics's scheme with the case's walls,
+/// mDBC `SlipMode=2`, the 5.4 no-slip variant), sampled as [`run`] samples ISPH (the wall
+/// particles with the velocity the fluid's viscosity sees on them, the tangential part of
+/// 2 v_w − v_ghost); `tools/validate_cavity.sh` with `ISPH_CAVITY_WCSPH=1`: Re, dp, end
+/// time and check interval as [`cavity_validate`] reads them.
+#[test]
+#[ignore]
+fn cavity_wcsph() {
+    let re_num: u32 = env_or("ISPH_CAVITY_RE", 100);
+    let dp: f64 = env_or("ISPH_CAVITY_DP", 0.025);
+    let tmax: f64 = env_or("ISPH_CAVITY_TMAX", 20.0);
+    let every: f64 = env_or("ISPH_CAVITY_EVERY", 2.0);
+    let re = reference(re_num);
+    let case = load(
+        &case_dir().join("LidDrivenCavity_Def.xml"),
+        dp,
+        re_num as f64,
+    );
+    assert_eq!((case.params.boundary, case.params.slip_mode), (2, 2));
+    isph::wcsph::setup::check_supported(&case).expect("supported");
+    let mut s = isph::wcsph::CpuWcsph::from_case(&case, isph::wcsph::options_for(&case))
+        .expect("WCSPH solver");
+    let covers = lid_covers_until(&case, s.kernel.support);
+    assert!(
+        tmax <= covers + 1e-9,
+        "the lid covers the cavity until {covers:.2} s"
+    );
+    let zs: Vec<f64> = re.u.iter().map(|p| p.0).collect();
+    let xs: Vec<f64> = re.v.iter().map(|p| p.0).collect();
+    let n_fluid = s.p.n_fluid();
+    let t0 = Instant::now();
+    let mut t_next = every.min(tmax);
+    loop {
+        while s.time < t_next - 1e-12 {
+            let dt = s.next_dt().min(t_next - s.time);
+            let rep = s.step(dt).expect("step");
+            assert!(
+                rep.excluded.is_empty(),
+                "t = {}: {:?}",
+                s.time,
+                rep.excluded
+            );
+        }
+        let seen = s
+            .mdbc
+            .as_ref()
+            .and_then(|m| m.wall_velocities())
+            .expect("mDBC2 wall velocities")
+            .visc_vel
+            .clone();
+        let (u, v) = sample(&s.p, &seen, dp, case.h, &zs, &xs);
+        let e = errors(&re, &u, &v);
+        eprintln!(
+            "  t = {:5.1} s: Linf {:.4} (u {:.4}, v {:.4}), RMS {:.4} U; {} steps, {:.0} s wall",
+            s.time,
+            e.linf,
+            e.linf_u,
+            e.linf_v,
+            e.rms,
+            s.nstep,
+            t0.elapsed().as_secs_f64()
+        );
+        if t_next >= tmax - 1e-12 {
+            break;
+        }
+        t_next = (t_next + every).min(tmax);
+    }
+    assert_eq!(
+        s.p.n_fluid(),
+        n_fluid,
+        "no fluid particle may leave the cavity"
+    );
+    eprintln!(
+        "WCSPH Re {re_num}, {} across: {n_fluid} fluid, {} boundary particles",
+        (SIDE / dp).round(),
+        s.p.n_bound
+    );
+}

@@ -341,6 +341,7 @@ fn run_with_walls_as_body(
     edit: impl Fn(String) -> String,
     dp: f64,
     tmax: f64,
+    wcsph: bool,
 ) -> (Case, isph::run::RunSummary, PathBuf, Vec<(f64, f64)>) {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let def =
@@ -366,6 +367,7 @@ fn run_with_walls_as_body(
     cfg.progress = false;
     cfg.tmax = Some(tmax);
     cfg.tout = Some(tmax / 2.0);
+    cfg.wcsph = wcsph;
     let stats = isph::run::run(&cfg).expect("run");
     let csv = std::fs::read_to_string(dir.join("out/BlockForces.csv")).expect("BlockForces.csv");
     let head: Vec<&str> = csv.lines().next().unwrap().split(';').collect();
@@ -393,7 +395,7 @@ fn run_with_walls_as_body(
 /// 30 % low, docs/validation.md: whatever that is, it is not this sum on a flat wall.)
 #[test]
 fn poiseuille_walls_carry_the_body_force() {
-    let (case, s, dir, rows) = run_with_walls_as_body("pois_walls", |d| d, 5e-5, 1.0);
+    let (case, s, dir, rows) = run_with_walls_as_body("pois_walls", |d| d, 5e-5, 1.0, false);
     let fv = rows.last().expect("a BlockForces row").1;
     let exact = s.n_fluid as f64 * case.massfluid * F;
     eprintln!(
@@ -401,6 +403,37 @@ fn poiseuille_walls_carry_the_body_force() {
         fv / exact
     );
     assert!((fv / exact - 1.0).abs() < 0.06, "{fv} against {exact}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The same balance in the WCSPH mode (`-wcsph`, mDBC no-slip walls, with `run_wcsph`'s
+/// Symplectic and `DtFixed`): its momentum equation is pairwise antisymmetric, so in the steady
+/// state the walls' viscous force is the body force up to the transient (e^(−π²) at 1 s) and
+/// the run's noise. Measured 0.99998 at 20 across; the bound, 1 %, is loose on purpose: it
+/// checks that the block force sums the terms the fluid felt (the velocity the viscosity sees
+/// on the wall, the pairs across the periodic faces), not the transient.
+#[test]
+fn poiseuille_walls_carry_the_body_force_wcsph() {
+    let edit = |def: String| {
+        let key = "<parameter key=\"TimeMax\"";
+        assert_eq!(def.matches(key).count(), 1);
+        def.replace(
+            key,
+            &format!(
+                "<parameter key=\"StepAlgorithm\" value=\"2\" />\
+                 <parameter key=\"DtFixed\" value=\"{}\" />{key}",
+                0.1 * (1.3f64 * 5e-5).powi(2) / NU
+            ),
+        )
+    };
+    let (case, s, dir, rows) = run_with_walls_as_body("pois_walls_w", edit, 5e-5, 1.0, true);
+    let fv = rows.last().expect("a BlockForces row").1;
+    let exact = s.n_fluid as f64 * case.massfluid * F;
+    eprintln!(
+        "WCSPH walls' viscous force {fv:.4e} N against n m F = {exact:.4e} N: {:.4}",
+        fv / exact
+    );
+    assert!((fv / exact - 1.0).abs() < 0.01, "{fv} against {exact}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -429,7 +462,7 @@ fn stokes_first_problem_wall_shear() {
             ),
         )
     };
-    let (case, _, dir, rows) = run_with_walls_as_body("stokes1", edit, 2.5e-5, 0.01);
+    let (case, _, dir, rows) = run_with_walls_as_body("stokes1", edit, 2.5e-5, 0.01, false);
     let per = case.periodic();
     assert!(per.axis[0], "periodic in x");
     let lx = per.max[0] - per.min[0];

@@ -76,8 +76,10 @@ awk -F';' 'NR == 1 { print "t;cd;cd_p;cd_v"; next } { printf "%s;%.6g;%.6g;%.6g\
   done
   echo "$line"
 } | tee "$out/summary.txt"
+scheme="ISPH"
+case " ${RUN_OPTS:-} " in *" -wcsph "*) scheme="WCSPH" ;; esac
 "$bin" plot-csv "$out/cd.png" \
   "$root/examples_dsph/05_MovingSquare/Force_Re100_Colagrossi.csv:t:cd_p+cd_v:Colagrossi Re = 100 (reference)" \
-  "$out/cd.csv:t:cd:isph ISPH Re = $re, dp = $dp" \
+  "$out/cd.csv:t:cd:isph $scheme Re = $re, dp = $dp" \
   -title "SPHERIC Test 6: drag of the moving square" -x "t [s]" -y "C_D"
 echo "plot: $out/cd.png"

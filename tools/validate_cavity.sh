@@ -8,6 +8,7 @@
 # With ISPH_CAVITY_GPU=1 in the environment the GPU solver runs the case (any adapter, lavapipe
 # included; the first line then names it). ISPH_CAVITY_WALLSRC=wall runs it with the walls' own
 # velocity in the PPE source (-isph_wallsrc:wall), ISPH_CAVITY_DENSRC=<a> with that source α.
+# ISPH_CAVITY_WCSPH=1 runs the WCSPH mode instead (mDBC no-slip walls; no plot).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 RE=${1:-100}
@@ -17,6 +18,13 @@ EVERY=${4:-2}
 N=$(awk -v dp="$DP" 'BEGIN { printf "%d", 1 / dp + 0.5 }')
 PNG=${5:-$PWD/docs/img/cavity_re${RE}_${N}.png}
 echo "machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'), load $(cut -d' ' -f1-3 /proc/loadavg)"
+if [ "${ISPH_CAVITY_WCSPH:-0}" = "1" ]; then
+  ISPH_CAVITY_RE="$RE" ISPH_CAVITY_DP="$DP" ISPH_CAVITY_TMAX="$TMAX" ISPH_CAVITY_EVERY="$EVERY" \
+    cargo test --release --test lid_driven_cavity cavity_wcsph -- --ignored --nocapture 2>&1 \
+    | grep --line-buffered -E "t = |^WCSPH|test result|panicked"
+  echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
+  exit 0
+fi
 ISPH_CAVITY_RE="$RE" ISPH_CAVITY_DP="$DP" ISPH_CAVITY_TMAX="$TMAX" ISPH_CAVITY_EVERY="$EVERY" \
   ISPH_CAVITY_PNG="$PNG" \
   cargo test --release --test lid_driven_cavity cavity_validate -- --include-ignored --nocapture 2>&1 \

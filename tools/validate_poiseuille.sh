@@ -4,12 +4,21 @@
 # (also the 20-across CI run), and the profile plot docs/img/poiseuille_profiles.png (or $1).
 # Usage: tools/validate_poiseuille.sh [png]
 #        tools/validate_poiseuille.sh -gpu   (20 across on the GPU and the CPU: the GPU row)
+#        tools/validate_poiseuille.sh -wcsph (20 and 40 across in the WCSPH mode, mDBC no-slip;
+#                                             ISPH_POIS_SLIP="1 2 3" also runs the other slip modes)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ "${1:-}" = "-gpu" ]; then
   echo "machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'), load $(cut -d' ' -f1-3 /proc/loadavg)"
   cargo test --release --test poiseuille poiseuille_gpu -- --ignored --nocapture 2>&1 \
     | grep -E "^(CPU |GPU )?dp |t = |test result"
+  echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
+  exit 0
+fi
+if [ "${1:-}" = "-wcsph" ]; then
+  echo "machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'), load $(cut -d' ' -f1-3 /proc/loadavg)"
+  cargo test --release --test poiseuille poiseuille_wcsph -- --ignored --nocapture 2>&1 \
+    | grep -E "^SlipMode|^dp |t = |test result"
   echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
   exit 0
 fi

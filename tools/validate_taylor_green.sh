@@ -5,12 +5,21 @@
 # docs/img/taylor_green_umax.png (or $1).
 # Usage: tools/validate_taylor_green.sh [png]
 #        tools/validate_taylor_green.sh -gpu   (25² and 40² on the GPU and the CPU: the GPU row)
+#        tools/validate_taylor_green.sh -wcsph (25², 50², 100² in the WCSPH mode; ISPH_TG_DPS
+#                                               in the environment picks other spacings)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ "${1:-}" = "-gpu" ]; then
   echo "machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'), load $(cut -d' ' -f1-3 /proc/loadavg)"
   cargo test --release --test taylor_green taylor_green_gpu -- --ignored --nocapture 2>&1 \
     | grep -E "^(CPU|GPU) dp |GPU |test result"
+  echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
+  exit 0
+fi
+if [ "${1:-}" = "-wcsph" ]; then
+  echo "machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'), load $(cut -d' ' -f1-3 /proc/loadavg)"
+  cargo test --release --test taylor_green taylor_green_wcsph -- --ignored --nocapture 2>&1 \
+    | grep -E "^dp |test result"
   echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
   exit 0
 fi

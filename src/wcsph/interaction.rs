@@ -54,6 +54,60 @@ pub struct SweepMaxima {
     pub ace_max: f64,
 }
 
+/// One fluid particle i and its neighbour j, as the momentum equation sees the pair.
+pub struct PairState {
+    /// r_i − r_j (nearest image), its square, and F′(|r_ij|) (∇_i W = F′ r_ij).
+    pub rij: [f64; 3],
+    pub r2: f64,
+    pub fp: f64,
+    /// v_i − v_j with the velocity the viscosity sees on j (mDBC2 walls: tangential), and
+    /// its product with r_ij.
+    pub vij_visc: [f64; 3],
+    pub vr_visc: f64,
+    pub rho: (f64, f64),
+    pub press: (f64, f64),
+    pub mj: f64,
+    pub j_bound: bool,
+}
+
+/// The acceleration of i due to j: (pressure part, viscous part). The body force of
+/// [`block_forces`] sums the same terms, so a moving wall feels what the fluid felt.
+pub fn momentum_pair(k: &Kernel, c: &SweepConstants, p: &PairState) -> ([f64; 3], [f64; 3]) {
+    let h = k.h;
+    let eta2 = 0.01 * h * h;
+    let (rhoi, rhoj) = p.rho;
+    // Symmetric pressure term.
+    let cp = -p.mj * (p.press.0 + p.press.1) / (rhoi * rhoj);
+    let (mut cv, mut lam) = (0.0, 0.0);
+    match c.viscosity {
+        WcsphViscosity::Artificial { alpha } => {
+            let al = if p.j_bound {
+                alpha * c.visco_bound_factor
+            } else {
+                alpha
+            };
+            cv = -artificial::pair_coefficient(
+                al, c.cs0, h, eta2, p.vr_visc, p.r2, rhoi, rhoj, p.mj,
+            );
+        }
+        WcsphViscosity::Laminar { nu } => {
+            let nuj = if p.j_bound {
+                nu * c.visco_bound_factor
+            } else {
+                nu
+            };
+            lam = laminar::pair_coefficient(nuj, eta2, p.fp * p.r2, p.r2, rhoi, rhoj, p.mj);
+        }
+    }
+    let mut ap = [0.0; 3];
+    let mut av = [0.0; 3];
+    for d in 0..3 {
+        ap[d] = cp * p.fp * p.rij[d];
+        av[d] = cv * p.fp * p.rij[d] + lam * p.vij_visc[d];
+    }
+    (ap, av)
+}
+
 /// Fills `ace` (fluid acceleration without gravity; zero for boundaries) and `ar` (dρ/dt).
 #[allow(clippy::too_many_arguments)]
 pub fn sweep(
@@ -129,31 +183,23 @@ pub fn sweep(
                 if !fluid_i {
                     continue;
                 }
-                // Symmetric pressure term.
-                let mut coef = -mj * (press[i] + press[j]) / (rhoi * rhoj);
-                let mut lam = 0.0;
-                match c.viscosity {
-                    WcsphViscosity::Artificial { alpha } => {
-                        let al = if j_bound {
-                            alpha * c.visco_bound_factor
-                        } else {
-                            alpha
-                        };
-                        coef -= artificial::pair_coefficient(
-                            al, c.cs0, h, eta2, vr_visc, r2, rhoi, rhoj, mj,
-                        );
-                    }
-                    WcsphViscosity::Laminar { nu } => {
-                        let nuj = if j_bound {
-                            nu * c.visco_bound_factor
-                        } else {
-                            nu
-                        };
-                        lam = laminar::pair_coefficient(nuj, eta2, fp * r2, r2, rhoi, rhoj, mj);
-                    }
-                }
+                let (ap, av) = momentum_pair(
+                    k,
+                    c,
+                    &PairState {
+                        rij,
+                        r2,
+                        fp,
+                        vij_visc,
+                        vr_visc,
+                        rho: (rhoi, rhoj),
+                        press: (press[i], press[j]),
+                        mj,
+                        j_bound,
+                    },
+                );
                 for d in 0..3 {
-                    a[d] += coef * fp * rij[d] + lam * vij_visc[d];
+                    a[d] += ap[d] + av[d];
                 }
                 sees_bound |= j_bound;
                 if c.ddt.uses_pair(j_bound) {
@@ -184,4 +230,88 @@ pub fn sweep(
         visc_dt: max_visc,
         ace_max: max_ace2.sqrt(),
     }
+}
+
+/// The force of the fluid on each moving block (one entry per motion reference): minus the
+/// sum, over the fluid particles i next to its particles j, of m_i times i's acceleration due to
+/// j as the sweep computes it ([`momentum_pair`]), split into pressure and viscous parts. The
+/// pressures are the EOS's, absolute, as DualSPHysics sums them.
+#[allow(clippy::too_many_arguments)]
+pub fn block_forces(
+    k: &Kernel,
+    c: &SweepConstants,
+    nb: usize,
+    pos: &[[f64; 3]],
+    vel: &[[f64; 3]],
+    rho: &[f64],
+    press: &[f64],
+    nl: &NeighbourList,
+    per: &Periodic,
+    walls: Option<&WallVelocities>,
+    motion: &crate::motion::MovingBoundary,
+) -> Vec<crate::isph::step::BlockForce> {
+    let nref = motion.motion().n_refs();
+    let zero = || vec![([0.0f64; 3], [0.0f64; 3]); nref];
+    let add = |mut a: Vec<([f64; 3], [f64; 3])>, b: Vec<([f64; 3], [f64; 3])>| {
+        for (x, y) in a.iter_mut().zip(&b) {
+            for d in 0..3 {
+                x.0[d] += y.0[d];
+                x.1[d] += y.1[d];
+            }
+        }
+        a
+    };
+    let sums = (nb..pos.len())
+        .into_par_iter()
+        .fold(zero, |mut acc, i| {
+            for &j in nl.of(i) {
+                let j = j as usize;
+                let Some(r) = (j < nb).then(|| motion.reference_of(j)).flatten() else {
+                    continue;
+                };
+                let rij = per.rij(&pos[i], &pos[j]);
+                let r2 = dot(&rij, &rij);
+                if r2 >= k.support2 || r2 < 1e-18 {
+                    continue;
+                }
+                let (vj, on) = match walls {
+                    Some(w) => (w.visc_vel[j], w.on[j]),
+                    None => (vel[j], true),
+                };
+                if !on {
+                    continue;
+                }
+                let vij_visc = sub(&vel[i], &vj);
+                let (ap, av) = momentum_pair(
+                    k,
+                    c,
+                    &PairState {
+                        rij,
+                        r2,
+                        fp: k.fp(r2.sqrt()),
+                        vij_visc,
+                        vr_visc: dot(&vij_visc, &rij),
+                        rho: (rho[i], rho[j]),
+                        press: (press[i], press[j]),
+                        mj: c.mass_bound,
+                        j_bound: true,
+                    },
+                );
+                let (fp, fv) = &mut acc[r as usize];
+                for d in 0..3 {
+                    fp[d] -= c.mass_fluid * ap[d];
+                    fv[d] -= c.mass_fluid * av[d];
+                }
+            }
+            acc
+        })
+        .reduce(zero, add);
+    sums.into_iter()
+        .enumerate()
+        .map(|(r, (pressure, viscous))| crate::isph::step::BlockForce {
+            reference: r as u32,
+            pressure,
+            viscous,
+        })
+        .collect()
 }

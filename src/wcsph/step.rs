@@ -440,6 +440,7 @@ impl CpuWcsph {
         add(&mut times, ti);
         rep.max_speed = self.vel_max;
         rep.max_accel = self.maxima.ace_max;
+        rep.block_forces = self.block_forces();
         // The integrator and exclusion take the "correct"/"shift" slots of the ISPH stages.
         times.correct = (t1 - t0).as_secs_f64() - t_mid_interaction;
         times.shift = (t2 - t1).as_secs_f64();
@@ -569,6 +570,27 @@ impl CpuWcsph {
         self.verlet.retain(&keep);
         self.nl_valid = false;
         Ok(gone)
+    }
+
+    /// The fluid's force on each moving block at the current state (`BlockForces.csv`); empty
+    /// without moving blocks.
+    pub fn block_forces(&self) -> Vec<crate::isph::step::BlockForce> {
+        let Some(m) = &self.motion else {
+            return Vec::new();
+        };
+        interaction::block_forces(
+            &self.kernel,
+            &self.consts,
+            self.p.n_bound,
+            &self.p.pos,
+            &self.p.vel,
+            &self.rho,
+            &self.p.press,
+            &self.nl,
+            &self.phys.periodic,
+            self.mdbc.as_ref().and_then(|m| m.wall_velocities()),
+            m,
+        )
     }
 
     /// Total mass of the fluid still in the run.

@@ -77,11 +77,25 @@ fn hydrostatic_column_settles_with_mdbc() {
     hydrostatic_column(2, 2);
 }
 
+/// The same with the no-slip mDBC (`SlipMode=2`, DualSPHysics 5.4's variant), whose wall
+/// density is the ghost's pressure plus the hydrostatic step ρ0 (g − a_w)·n (x_b − x_g)·n cloned
+/// to the particle: the same bounds as SlipMode 1 (the floor carries ρ0 g (H + dp/2) within
+/// 3 %), which a clone with the wrong sign (2 ρ0 g dp off at the floor) fails.
+#[test]
+fn hydrostatic_column_settles_with_mdbc_no_slip() {
+    hydrostatic_column_slip(2, 2, 2);
+}
+
 fn hydrostatic_column(step_algorithm: u32, boundary: u32) {
+    hydrostatic_column_slip(step_algorithm, boundary, 1);
+}
+
+fn hydrostatic_column_slip(step_algorithm: u32, boundary: u32, slip: u32) {
     let (w, depth, dp) = (0.5, 0.5, 0.02);
     let mut case = gencase_tank_2d(w, w, depth, 0.6, dp);
     case.params.step_algorithm = step_algorithm;
     case.params.boundary = boundary;
+    case.params.slip_mode = slip;
     let mut s = solver(&case);
     let nb = s.p.n_bound;
     let n0 = s.p.n_fluid();
@@ -161,7 +175,7 @@ fn hydrostatic_column(step_algorithm: u32, boundary: u32) {
         z_low.0 / z_low.1.max(1) as f64 / dp
     );
     eprintln!(
-        "hydrostatic (StepAlgorithm {step_algorithm}, Boundary {boundary}): L2 = {l2:.4e} of rho0 g H, umax/sqrt(gH) = {:.3e}, top drift/dp = {:+.3}, volume change {:+.3e}",
+        "hydrostatic (StepAlgorithm {step_algorithm}, Boundary {boundary}, SlipMode {slip}): L2 = {l2:.4e} of rho0 g H, umax/sqrt(gH) = {:.3e}, top drift/dp = {:+.3}, volume change {:+.3e}",
         umax / vref,
         (mean_top - depth) / dp,
         vol / vol0 - 1.0
