@@ -108,22 +108,35 @@ pub fn momentum_pair(k: &Kernel, c: &SweepConstants, p: &PairState) -> ([f64; 3]
     (ap, av)
 }
 
+/// The state a force sweep reads (boundary particles `0..nb`, then fluid).
+pub struct SweepInputs<'a> {
+    pub k: &'a Kernel,
+    pub c: &'a SweepConstants,
+    pub nb: usize,
+    pub pos: &'a [[f64; 3]],
+    pub vel: &'a [[f64; 3]],
+    pub rho: &'a [f64],
+    pub press: &'a [f64],
+    pub nl: &'a NeighbourList,
+    pub per: &'a Periodic,
+    /// mDBC2's wall velocities (`None`: the walls' own velocity everywhere).
+    pub walls: Option<&'a WallVelocities>,
+}
+
 /// Fills `ace` (fluid acceleration without gravity; zero for boundaries) and `ar` (dρ/dt).
-#[allow(clippy::too_many_arguments)]
-pub fn sweep(
-    k: &Kernel,
-    c: &SweepConstants,
-    nb: usize,
-    pos: &[[f64; 3]],
-    vel: &[[f64; 3]],
-    rho: &[f64],
-    press: &[f64],
-    nl: &NeighbourList,
-    per: &Periodic,
-    walls: Option<&WallVelocities>,
-    ace: &mut Vec<[f64; 3]>,
-    ar: &mut Vec<f64>,
-) -> SweepMaxima {
+pub fn sweep(inp: &SweepInputs<'_>, ace: &mut Vec<[f64; 3]>, ar: &mut Vec<f64>) -> SweepMaxima {
+    let &SweepInputs {
+        k,
+        c,
+        nb,
+        pos,
+        vel,
+        rho,
+        press,
+        nl,
+        per,
+        walls,
+    } = inp;
     let n = pos.len();
     ace.clear();
     ace.resize(n, [0.0; 3]);
@@ -236,20 +249,22 @@ pub fn sweep(
 /// sum, over the fluid particles i next to its particles j, of m_i times i's acceleration due to
 /// j as the sweep computes it ([`momentum_pair`]), split into pressure and viscous parts. The
 /// pressures are the EOS's, absolute, as DualSPHysics sums them.
-#[allow(clippy::too_many_arguments)]
 pub fn block_forces(
-    k: &Kernel,
-    c: &SweepConstants,
-    nb: usize,
-    pos: &[[f64; 3]],
-    vel: &[[f64; 3]],
-    rho: &[f64],
-    press: &[f64],
-    nl: &NeighbourList,
-    per: &Periodic,
-    walls: Option<&WallVelocities>,
+    inp: &SweepInputs<'_>,
     motion: &crate::motion::MovingBoundary,
 ) -> Vec<crate::isph::step::BlockForce> {
+    let &SweepInputs {
+        k,
+        c,
+        nb,
+        pos,
+        vel,
+        rho,
+        press,
+        nl,
+        per,
+        walls,
+    } = inp;
     let nref = motion.motion().n_refs();
     let zero = || vec![([0.0f64; 3], [0.0f64; 3]); nref];
     let add = |mut a: Vec<([f64; 3], [f64; 3])>, b: Vec<([f64; 3], [f64; 3])>| {

@@ -31,7 +31,6 @@
 //! often one layer thick, which leaves the support of near-wall fluid half empty: the WCSPH
 //! mode then adds the same dummy layers behind the walls as ISPH does
 //! ([`crate::sph::wall_layers`]), and they take part in mDBC like drawn wall particles.
-
 //!
 //! `SlipMode=2` (no-slip) and `3` (free slip) follow DualSPHysics 5.4's second mDBC variant
 //! ("mDBC2"), which also sets the velocity the fluid's viscosity sees at a wall particle:
@@ -168,10 +167,6 @@ impl Mdbc {
     /// Boundary particles that get a density from their ghost node.
     pub fn n_corrected(&self) -> usize {
         self.dist.iter().filter(|&&d| d > 0.0).count()
-    }
-
-    pub fn slip(&self) -> MdbcSlip {
-        self.slip
     }
 
     /// The wall velocities of the last correction; `None` with `SlipMode=1`.

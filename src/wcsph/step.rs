@@ -284,20 +284,9 @@ impl CpuWcsph {
             .zip(self.rho.par_iter())
             .for_each(|(p, &r)| *p = eos.pressure(r));
         let t1 = Instant::now();
-        self.maxima = interaction::sweep(
-            &self.kernel,
-            &self.consts,
-            self.p.n_bound,
-            &self.p.pos,
-            &self.p.vel,
-            &self.rho,
-            &self.p.press,
-            &self.nl,
-            &self.phys.periodic,
-            self.mdbc.as_ref().and_then(|m| m.wall_velocities()),
-            &mut self.ace,
-            &mut self.ar,
-        );
+        let (mut ace, mut ar) = (std::mem::take(&mut self.ace), std::mem::take(&mut self.ar));
+        self.maxima = interaction::sweep(&self.sweep_inputs(), &mut ace, &mut ar);
+        (self.ace, self.ar) = (ace, ar);
         let nb = self.p.n_bound;
         if let Some(sh) = &self.opts.shifting {
             let motion = &self.motion;
@@ -578,19 +567,23 @@ impl CpuWcsph {
         let Some(m) = &self.motion else {
             return Vec::new();
         };
-        interaction::block_forces(
-            &self.kernel,
-            &self.consts,
-            self.p.n_bound,
-            &self.p.pos,
-            &self.p.vel,
-            &self.rho,
-            &self.p.press,
-            &self.nl,
-            &self.phys.periodic,
-            self.mdbc.as_ref().and_then(|m| m.wall_velocities()),
-            m,
-        )
+        interaction::block_forces(&self.sweep_inputs(), m)
+    }
+
+    /// What the force sweep and the block forces read from the current state.
+    fn sweep_inputs(&self) -> interaction::SweepInputs<'_> {
+        interaction::SweepInputs {
+            k: &self.kernel,
+            c: &self.consts,
+            nb: self.p.n_bound,
+            pos: &self.p.pos,
+            vel: &self.p.vel,
+            rho: &self.rho,
+            press: &self.p.press,
+            nl: &self.nl,
+            per: &self.phys.periodic,
+            walls: self.mdbc.as_ref().and_then(|m| m.wall_velocities()),
+        }
     }
 
     /// Total mass of the fluid still in the run.
