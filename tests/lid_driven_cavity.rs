@@ -17,7 +17,8 @@
 //! [Re] [dp] [tmax]` runs the ignored `cavity_validate` with those settings, prints the
 //! convergence to steady state and the errors, and plots the profiles (docs/validation.md);
 //! with `ISPH_CAVITY_GPU=1` it steps the GPU solver instead (`isph run -gpu`'s, lavapipe
-//! included), whose state is copied back at the checks.
+//! included), whose state is copied back at the checks, and with `ISPH_CAVITY_WCSPH=1` it runs
+//! the ignored `cavity_wcsph`, the WCSPH mode on the same case.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;

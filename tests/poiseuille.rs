@@ -7,7 +7,9 @@
 //! u(z,t) = F z (L − z)/(2ν) − Σ_n 4 F L²/(ν π³ (2n+1)³) sin(π z (2n+1)/L) e^{−(2n+1)² π² ν t/L²}.
 //!
 //! The CI test runs 20 particles across to t = 1 s; `tools/validate_poiseuille.sh` runs the
-//! ignored 40-particle version and prints the figures of docs/validation.md.
+//! ignored 40-particle version and prints the figures of docs/validation.md. The WCSPH mode
+//! runs the same channel with its mDBC walls (`run_wcsph`; CI at 20 across, `-wcsph` in the
+//! script for 20 and 40).
 
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};

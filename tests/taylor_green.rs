@@ -8,7 +8,8 @@
 //!
 //! The CI test runs 40² particles to t = 2 s; `tools/validate_taylor_green.sh` runs the
 //! ignored `taylor_green_convergence` (25², 50², 100²) and prints the figures of
-//! docs/validation.md.
+//! docs/validation.md; `-wcsph` runs the ignored `taylor_green_wcsph`, the same vortex in the
+//! WCSPH mode.
 
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
