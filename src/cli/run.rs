@@ -204,6 +204,18 @@ fn wcsph_option(o: &Opt, w: &mut crate::wcsph::setup::WcsphOverrides) -> Result<
         "mdbc" => w.boundary = Some((2, 1)),
         "mdbc_noslip" => w.boundary = Some((2, 2)),
         "mdbc_freeslip" => w.boundary = Some((2, 3)),
+        "wcsph_mdbc2visc" => {
+            w.mdbc2_wall_normal = Some(match word.as_str() {
+                "tangential" => false,
+                "wallnormal" => true,
+                _ => {
+                    return Err(format!(
+                        "Option '{}': expected tangential or wallnormal.",
+                        o.text
+                    ))
+                }
+            })
+        }
         "wendland" => w.kernel = Some(KernelKind::Wendland),
         "cubic" => w.kernel = Some(KernelKind::Cubic),
         _ => {
@@ -367,7 +379,7 @@ pub fn parse(argv: &[String]) -> Result<Parsed, String> {
                     })
             }
             "ddt" | "ddtvalue" | "shifting" | "symplectic" | "verlet" | "wendland" | "cubic"
-            | "dbc" | "mdbc" | "mdbc_noslip" | "mdbc_freeslip" => {
+            | "dbc" | "mdbc" | "mdbc_noslip" | "mdbc_freeslip" | "wcsph_mdbc2visc" => {
                 wcsph_option(&o, &mut cfg.wcsph_overrides)?
             }
             k if WCSPH_ONLY.contains(&k) => eprintln!(
@@ -482,7 +494,12 @@ mod tests {
             o.apply(&mut p);
             assert_eq!((p.boundary, p.slip_mode), want, "{opt}");
         }
+        let o = w(&["c", "-wcsph", "-mdbc_noslip", "-wcsph_mdbc2visc:wallnormal"]);
+        assert_eq!(o.mdbc2_wall_normal, Some(true));
+        let o = w(&["c", "-wcsph", "-wcsph_mdbc2visc:tangential"]);
+        assert_eq!(o.mdbc2_wall_normal, Some(false));
         for bad in [
+            "-wcsph_mdbc2visc:normal",
             "-ddt:4",
             "-shifting:fulladv",
             "-shifting:some",

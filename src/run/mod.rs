@@ -319,7 +319,8 @@ pub fn run(cfg: &RunConfig) -> Result<RunSummary, RunError> {
     let mut scheme_lines = Vec::new();
     let mut cpart = 0u32;
     let (mut solver, n_dummies, device): (Box<dyn Solver>, usize, String) = if cfg.wcsph {
-        let o = crate::wcsph::options_for(&case);
+        let mut o = crate::wcsph::options_for(&case);
+        o.mdbc2_wall_normal = cfg.wcsph_overrides.mdbc2_wall_normal.unwrap_or(false);
         scheme_lines = crate::wcsph::setup::log_lines(&case, &o);
         let s = crate::wcsph::CpuWcsph::from_case(&case, o).map_err(RunError::Unsupported)?;
         if let Some(m) = &s.mdbc {

@@ -135,6 +135,8 @@ pub struct Mdbc {
     /// the wall's velocity.
     dist: Vec<f64>,
     slip: MdbcSlip,
+    /// mDBC2: the viscosity velocity keeps the wall's own normal velocity (our option).
+    wall_normal: bool,
     /// mDBC2's wall velocities (empty with `Vel0`).
     walls: WallVelocities,
 }
@@ -161,7 +163,19 @@ impl Mdbc {
                 on: vec![true; p.n_bound],
             }
         };
-        Mdbc { dist, slip, walls }
+        Mdbc {
+            dist,
+            slip,
+            wall_normal: false,
+            walls,
+        }
+    }
+
+    /// With `true`, mDBC2's viscosity velocity keeps the wall's own normal velocity
+    /// (`WcsphOptions::mdbc2_wall_normal`).
+    pub fn with_wall_normal(mut self, on: bool) -> Mdbc {
+        self.wall_normal = on;
+        self
     }
 
     /// Boundary particles that get a density from their ghost node.
@@ -189,7 +203,7 @@ impl Mdbc {
             periodic: inp.periodic,
         };
         let dist = &self.dist;
-        let slip = self.slip;
+        let (slip, wall_normal) = (self.slip, self.wall_normal);
         // (ρ_b, viscosity velocity, on) per boundary particle.
         let out: Vec<Option<(f64, [f64; 3], bool)>> = (0..nb)
             .into_par_iter()
@@ -207,7 +221,7 @@ impl Mdbc {
                 let sums = GhostSums::gather(inp.kernel, inp.dim2, &g, &fluid, inp.mass_fluid);
                 Some(match slip {
                     MdbcSlip::Vel0 => (sums.extrapolated_density(&dpos, inp.rho0), [0.0; 3], true),
-                    _ => mdbc2_wall(inp, &sums, b, &n, &dpos, slip),
+                    _ => mdbc2_wall(inp, &sums, b, &n, &dpos, slip, wall_normal),
                 })
             })
             .collect();
@@ -233,6 +247,7 @@ fn mdbc2_wall(
     n: &[f64; 3],
     dpos: &[f64; 3],
     slip: MdbcSlip,
+    wall_normal: bool,
 ) -> (f64, [f64; 3], bool) {
     let vw = inp.vel[b];
     let tangential = |v: [f64; 3]| {
@@ -265,7 +280,14 @@ fn mdbc2_wall(
         ],
         _ => vg,
     };
-    (rho0 + p_b / c2, tangential(v_b), true)
+    let mut seen = tangential(v_b);
+    if wall_normal {
+        let wn = dot(&vw, n);
+        for c in 0..3 {
+            seen[c] += wn * n[c];
+        }
+    }
+    (rho0 + p_b / c2, seen, true)
 }
 
 /// The fluid particles around a point, from the run's cell grid (indices ≥ `nb`).
@@ -549,6 +571,83 @@ mod tests {
         }
         let far = [10.0, 0.0, 10.0];
         assert_eq!(density(&far, &far), 1000.0);
+    }
+
+    /// mDBC2 at one wall particle under a uniform fluid (ρ0, no gravity, the wall moving into
+    /// the fluid along its normal at 0.5 m/s and the fluid with it, plus 0.2 m/s along the
+    /// wall): the density is ρ0; the no-slip velocity the viscosity sees is the tangential part
+    /// of 2 v_w − v_g, (−0.2, 0, 0), with nothing along the normal (DualSPHysics 5.4); our
+    /// option keeps the wall's own normal velocity, (−0.2, 0, 0.5); free slip sees the fluid's
+    /// tangential velocity. A wall particle whose ghost sees no fluid is off, at ρ0 with its
+    /// own tangential velocity.
+    #[test]
+    fn mdbc2_wall_velocities_and_off_particles() {
+        let dp = 0.01;
+        let h = std::f64::consts::SQRT_2 * dp;
+        let k = Kernel::new(KernelKind::Wendland, h, 2);
+        let rho0 = 1000.0;
+        let m = rho0 * dp * dp;
+        // Two wall particles (one under the fluid, one far away), then the fluid.
+        let mut pos = vec![[0.3 * dp, 0.0, -0.5 * dp], [10.0, 0.0, 10.0]];
+        let mut vel = vec![[0.0, 0.0, 0.5], [0.0, 0.0, 0.5]];
+        for i in -6i32..=6 {
+            for l in 0..6 {
+                pos.push([i as f64 * dp, 0.0, (l as f64 + 0.5) * dp]);
+                vel.push([0.2, 0.0, 0.5]);
+            }
+        }
+        let normal = vec![[0.0, 0.0, 1.0]; 2];
+        let grid = CellGrid::build(&pos, k.support + 0.2 * dp, true);
+        let wall_acc = vec![[0.0; 3]; 2];
+        let inp = GhostInputs {
+            kernel: &k,
+            dim2: true,
+            dp,
+            pos: &pos,
+            vel: &vel,
+            normal: &normal,
+            grid: &grid,
+            periodic: &Periodic::none(),
+            mass_fluid: m,
+            rho0,
+            cs0: 10.0,
+            gravity: [0.0; 3],
+            wall_acc: &wall_acc,
+        };
+        let run = |slip: MdbcSlip, wall_normal: bool| {
+            let mut md = Mdbc {
+                dist: vec![0.5 * dp, 0.5 * dp],
+                slip,
+                wall_normal,
+                walls: WallVelocities {
+                    visc_vel: vel[..2].to_vec(),
+                    on: vec![true; 2],
+                },
+            };
+            let mut rho = vec![rho0; pos.len()];
+            rho[0] = 0.0;
+            md.correct(&inp, &mut rho);
+            (rho[0], rho[1], md.walls)
+        };
+        let close = |a: [f64; 3], b: [f64; 3]| (0..3).all(|c| (a[c] - b[c]).abs() < 1e-9);
+        let (r0, r1, w) = run(MdbcSlip::NoSlip, false);
+        assert!((r0 - rho0).abs() < 1e-9 * rho0, "density {r0}");
+        assert!(
+            close(w.visc_vel[0], [-0.2, 0.0, 0.0]),
+            "{:?}",
+            w.visc_vel[0]
+        );
+        assert!(w.on[0] && !w.on[1], "on/off {:?}", w.on);
+        assert_eq!(r1, rho0);
+        assert!(close(w.visc_vel[1], [0.0; 3]), "{:?}", w.visc_vel[1]);
+        let (_, _, w) = run(MdbcSlip::NoSlip, true);
+        assert!(
+            close(w.visc_vel[0], [-0.2, 0.0, 0.5]),
+            "{:?}",
+            w.visc_vel[0]
+        );
+        let (_, _, w) = run(MdbcSlip::FreeSlip, false);
+        assert!(close(w.visc_vel[0], [0.2, 0.0, 0.0]), "{:?}", w.visc_vel[0]);
     }
 
     #[test]

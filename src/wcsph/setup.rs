@@ -26,6 +26,8 @@ pub struct WcsphOverrides {
     /// `-dbc` (Boundary 1), `-mdbc` (2 with SlipMode 1), `-mdbc_noslip` / `-mdbc_freeslip`
     /// (2 with SlipMode 2 / 3): (Boundary, SlipMode).
     pub boundary: Option<(u32, u32)>,
+    /// `-wcsph_mdbc2visc:tangential|wallnormal` (ours): [`WcsphOptions::mdbc2_wall_normal`].
+    pub mdbc2_wall_normal: Option<bool>,
     /// The options as given, for the warning when ISPH runs.
     pub given: Vec<String>,
 }
@@ -84,6 +86,7 @@ pub fn options_for(case: &Case) -> WcsphOptions {
         },
         dt_fixed: p.dt_fixed.max(0.0),
         rhop_out: p.rhop_out.map(|(a, b)| (a as f64, b as f64)),
+        mdbc2_wall_normal: false,
         shifting: match ShiftMode::from_param(p.shifting) {
             ShiftMode::None => None,
             mode => Some(Shifting {
@@ -198,7 +201,7 @@ impl CpuWcsph {
                 case.data2d,
             );
             let slip = MdbcSlip::from_param(case.params.slip_mode).unwrap_or(MdbcSlip::Vel0);
-            Mdbc::new(&off, &mut p, slip)
+            Mdbc::new(&off, &mut p, slip).with_wall_normal(opts.mdbc2_wall_normal)
         });
         // After the normals are set: the motion turns them with the body.
         let motion = crate::motion::MovingBoundary::new(case, &p);
@@ -223,6 +226,16 @@ pub fn log_lines(case: &Case, opts: &WcsphOptions) -> Vec<String> {
     if case.params.boundary == 2 {
         let slip = MdbcSlip::from_param(case.params.slip_mode).unwrap_or(MdbcSlip::Vel0);
         l.push(format!("Boundary=\"mDBC\"\n  SlipMode=\"{}\"", slip.name()));
+        if slip != MdbcSlip::Vel0 {
+            l.push(format!(
+                "  mDBC2-ViscosityWallVelocity=\"{}\"",
+                if opts.mdbc2_wall_normal {
+                    "tangential part of 2v_w-v_g plus the wall's normal velocity (isph option)"
+                } else {
+                    "tangential part (DualSPHysics 5.4)"
+                }
+            ));
+        }
         l.push(
             if case.bound_normals.is_some() {
                 "  mDBC-Normals=\"from the case (BoundNor)\""

@@ -55,6 +55,10 @@ pub struct WcsphOptions {
     pub rhop_out: Option<(f64, f64)>,
     /// DualSPHysics's shifting (`Shifting`, `ShiftCoef`, `ShiftTFS`); `None` when off.
     pub shifting: Option<Shifting>,
+    /// Ours, not DualSPHysics's (`-wcsph_mdbc2visc:wallnormal`): an mDBC2 wall's viscosity
+    /// velocity keeps the wall's own normal velocity (DualSPHysics 5.4 keeps only the tangential
+    /// part, which misreads faces moving along their normal; docs/validation.md, Test 6).
+    pub mdbc2_wall_normal: bool,
 }
 
 /// Physical constants of the case.
