@@ -127,8 +127,9 @@ fn profile(pos: &[[f64; 3]], vel: &[[f64; 3]], dp: f64, time: f64) -> Profile {
 /// (DualSPHysics 5.4's no-slip mDBC2), laminar viscosity, through the same periodic faces. Two
 /// settings the case leaves to the user: the Symplectic integrator (the case's default Verlet
 /// is a leapfrog, unstable for a flow dominated by viscous diffusion) and `DtFixed` =
-/// 0.1 h²/ν (DualSPHysics's Δt rule has no viscous-diffusion limit: its CFL Δt here is
-/// 0.6 h²/ν, and the run blows up).
+/// 0.1 h²/ν (DualSPHysics's Δt rule has no viscous-diffusion limit: its CFL Δt, 0.2 h/c0, is
+/// 1.2 h²/ν at 20 across and 2.5 h²/ν at 40, far above the explicit limit of about 0.25 h²/ν,
+/// and the run loses its fluid).
 fn run_wcsph(dp: f64, times: &[f64], slip: u32) -> (Vec<Profile>, usize, u64, f64) {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let def = root.join("examples_dsph/03_Poiseuille/CasePoiseuille_Def.xml");
@@ -140,7 +141,7 @@ fn run_wcsph(dp: f64, times: &[f64], slip: u32) -> (Vec<Profile>, usize, u64, f6
     assert_eq!((case.params.boundary, case.params.slip_mode), (2, 2));
     case.params.slip_mode = slip;
     case.params.step_algorithm = 2;
-    case.params.dt_fixed = 0.1 * case.h * case.h / NU;
+    case.params.dt_fixed = wcsph_dt_fixed(case.h);
     isph::wcsph::setup::check_supported(&case).expect("supported");
     let mut s = isph::wcsph::CpuWcsph::from_case(&case, isph::wcsph::options_for(&case))
         .expect("WCSPH solver");
@@ -158,6 +159,11 @@ fn run_wcsph(dp: f64, times: &[f64], slip: u32) -> (Vec<Profile>, usize, u64, f6
         out.push(profile(&s.p.pos[nb..], &s.p.vel[nb..], dp, s.time));
     }
     (out, s.p.n_fluid(), nstep, t0.elapsed().as_secs_f64())
+}
+
+/// `DtFixed` of the WCSPH runs: 0.1 h²/ν, below the explicit viscous limit (see `run_wcsph`).
+fn wcsph_dt_fixed(h: f64) -> f64 {
+    0.1 * h * h / NU
 }
 
 /// The WCSPH mode's mDBC walls, 20 across to t = 1 s. No-slip (`SlipMode=2`): L∞ below 3 % of
@@ -397,15 +403,22 @@ fn run_with_walls_as_body(
 /// 30 % low, docs/validation.md: whatever that is, it is not this sum on a flat wall.)
 #[test]
 fn poiseuille_walls_carry_the_body_force() {
-    let (case, s, dir, rows) = run_with_walls_as_body("pois_walls", |d| d, 5e-5, 1.0, false);
+    let ratio = walls_force_over_body_force("pois_walls", |d| d, false);
+    assert!((ratio - 1.0).abs() < 0.06, "{ratio}");
+}
+
+/// The walls' viscous force at t = 1 s over the body force n m F, 20 across.
+fn walls_force_over_body_force(tag: &str, edit: impl Fn(String) -> String, wcsph: bool) -> f64 {
+    let (case, s, dir, rows) = run_with_walls_as_body(tag, edit, 5e-5, 1.0, wcsph);
     let fv = rows.last().expect("a BlockForces row").1;
     let exact = s.n_fluid as f64 * case.massfluid * F;
     eprintln!(
-        "walls' viscous force {fv:.4e} N against n m F = {exact:.4e} N: {:.4}",
+        "{} walls' viscous force {fv:.4e} N against n m F = {exact:.4e} N: {:.5}",
+        if wcsph { "WCSPH" } else { "ISPH" },
         fv / exact
     );
-    assert!((fv / exact - 1.0).abs() < 0.06, "{fv} against {exact}");
     let _ = std::fs::remove_dir_all(&dir);
+    fv / exact
 }
 
 /// The same balance in the WCSPH mode (`-wcsph`, mDBC no-slip walls, with `run_wcsph`'s
@@ -424,19 +437,12 @@ fn poiseuille_walls_carry_the_body_force_wcsph() {
             &format!(
                 "<parameter key=\"StepAlgorithm\" value=\"2\" />\
                  <parameter key=\"DtFixed\" value=\"{}\" />{key}",
-                0.1 * (1.3f64 * 5e-5).powi(2) / NU
+                wcsph_dt_fixed(1.3 * 5e-5)
             ),
         )
     };
-    let (case, s, dir, rows) = run_with_walls_as_body("pois_walls_w", edit, 5e-5, 1.0, true);
-    let fv = rows.last().expect("a BlockForces row").1;
-    let exact = s.n_fluid as f64 * case.massfluid * F;
-    eprintln!(
-        "WCSPH walls' viscous force {fv:.4e} N against n m F = {exact:.4e} N: {:.4}",
-        fv / exact
-    );
-    assert!((fv / exact - 1.0).abs() < 0.01, "{fv} against {exact}");
-    let _ = std::fs::remove_dir_all(&dir);
+    let ratio = walls_force_over_body_force("pois_walls_w", edit, true);
+    assert!((ratio - 1.0).abs() < 0.01, "{ratio}");
 }
 
 /// Stokes' first problem on the same channel: the fluid starts at U along x between walls at

@@ -120,17 +120,34 @@ fn run_tg_on(dp: f64, tmax: f64, gpu: bool) -> TgRun {
     errors(&s.p.pos[nb..], &s.p.vel[nb..], time, umax, nstep, wall)
 }
 
+/// The same vortex in the WCSPH mode (`isph run -wcsph`: DualSPHysics's scheme with the case's
+/// settings, Verlet, laminar viscosity, no density diffusion, no shifting), through the same
+/// periodic faces. `ISPH_TG_WCSPH_SHIFTING`, `…_DDT` and `…_STEP` replace the case's
+/// `Shifting`, `DensityDT` and `StepAlgorithm`, as `-shifting:`, `-ddt:` and `-symplectic`
+/// would. Prints L1, |u|max against the exact and the mean density at t = 0.1, 0.2, 0.5, 1 s.
 fn run_tg_wcsph(dp: f64, tmax: f64) -> TgRun {
     let dir = std::env::temp_dir().join(format!("isph_tgw_{}_{}", std::process::id(), dp));
-    let case = Case::load(&generate(dp, &dir)).expect("load");
+    let mut case = Case::load(&generate(dp, &dir)).expect("load");
+    let env = |k: &str| std::env::var(k).ok().map(|v| v.parse::<u32>().expect(k));
+    if let Some(v) = env("ISPH_TG_WCSPH_SHIFTING") {
+        case.params.shifting = v;
+    }
+    if let Some(v) = env("ISPH_TG_WCSPH_DDT") {
+        case.params.density_dt = v;
+    }
+    if let Some(v) = env("ISPH_TG_WCSPH_STEP") {
+        case.params.step_algorithm = v;
+    }
     isph::wcsph::setup::check_supported(&case).expect("supported");
     let mut s = isph::wcsph::CpuWcsph::from_case(&case, isph::wcsph::options_for(&case))
         .expect("WCSPH solver");
     let t0 = Instant::now();
     let mut umax = vec![(0.0, 1.0)];
     let mut nstep = 0;
+    let mut checks = [0.1, 0.2, 0.5, 1.0].into_iter().peekable();
     while s.time < tmax - 1e-12 {
-        let dt = s.next_dt().min(tmax - s.time);
+        let stop = checks.peek().copied().unwrap_or(tmax).min(tmax);
+        let dt = s.next_dt().min(stop - s.time);
         let rep = s.step(dt).expect("step");
         assert!(
             rep.excluded.is_empty(),
@@ -138,6 +155,18 @@ fn run_tg_wcsph(dp: f64, tmax: f64) -> TgRun {
         );
         nstep += 1;
         umax.push((s.time, rep.max_speed));
+        if checks.peek().is_some_and(|&t| s.time >= t - 1e-12) {
+            checks.next();
+            let nb = s.p.n_bound;
+            let e = errors(&s.p.pos[nb..], &s.p.vel[nb..], s.time, vec![], 0, 0.0);
+            let rho = s.density()[nb..].iter().sum::<f64>() / s.p.n_fluid() as f64;
+            eprintln!(
+                "  dp {dp} t = {:.2} s: L1 {:.2} % of U, |u|max {:.3} of the exact, mean density {rho:.4}",
+                s.time,
+                100.0 * e.l1,
+                rep.max_speed / (decay() * s.time).exp()
+            );
+        }
     }
     let wall = t0.elapsed().as_secs_f64();
     let _ = std::fs::remove_dir_all(&dir);

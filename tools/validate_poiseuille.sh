@@ -8,17 +8,15 @@
 #                                             ISPH_POIS_SLIP="1 2 3" also runs the other slip modes)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-if [ "${1:-}" = "-gpu" ]; then
+# -gpu and -wcsph run one ignored test each and keep its figure lines.
+case "${1:-}" in
+  -gpu) test=poiseuille_gpu; keep="^(CPU |GPU )?dp |t = |test result" ;;
+  -wcsph) test=poiseuille_wcsph; keep="^SlipMode|^dp |t = |test result" ;;
+  *) test="" ;;
+esac
+if [ -n "$test" ]; then
   echo "machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'), load $(cut -d' ' -f1-3 /proc/loadavg)"
-  cargo test --release --test poiseuille poiseuille_gpu -- --ignored --nocapture 2>&1 \
-    | grep -E "^(CPU |GPU )?dp |t = |test result"
-  echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
-  exit 0
-fi
-if [ "${1:-}" = "-wcsph" ]; then
-  echo "machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'), load $(cut -d' ' -f1-3 /proc/loadavg)"
-  cargo test --release --test poiseuille poiseuille_wcsph -- --ignored --nocapture 2>&1 \
-    | grep -E "^SlipMode|^dp |t = |test result"
+  cargo test --release --test poiseuille "$test" -- --ignored --nocapture 2>&1 | grep -E "$keep"
   echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
   exit 0
 fi

@@ -6,20 +6,20 @@
 # Usage: tools/validate_taylor_green.sh [png]
 #        tools/validate_taylor_green.sh -gpu   (25² and 40² on the GPU and the CPU: the GPU row)
 #        tools/validate_taylor_green.sh -wcsph (25², 50², 100² in the WCSPH mode; ISPH_TG_DPS
-#                                               in the environment picks other spacings)
+#                                               picks other spacings, ISPH_TG_WCSPH_SHIFTING /
+#                                               _DDT / _STEP replace the case's Shifting,
+#                                               DensityDT, StepAlgorithm)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-if [ "${1:-}" = "-gpu" ]; then
+# -gpu and -wcsph run one ignored test each and keep its figure lines.
+case "${1:-}" in
+  -gpu) test=taylor_green_gpu; keep="^(CPU|GPU) dp |GPU |test result" ;;
+  -wcsph) test=taylor_green_wcsph; keep="^ *dp |test result" ;;
+  *) test="" ;;
+esac
+if [ -n "$test" ]; then
   echo "machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'), load $(cut -d' ' -f1-3 /proc/loadavg)"
-  cargo test --release --test taylor_green taylor_green_gpu -- --ignored --nocapture 2>&1 \
-    | grep -E "^(CPU|GPU) dp |GPU |test result"
-  echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
-  exit 0
-fi
-if [ "${1:-}" = "-wcsph" ]; then
-  echo "machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'), load $(cut -d' ' -f1-3 /proc/loadavg)"
-  cargo test --release --test taylor_green taylor_green_wcsph -- --ignored --nocapture 2>&1 \
-    | grep -E "^dp |test result"
+  cargo test --release --test taylor_green "$test" -- --ignored --nocapture 2>&1 | grep -E "$keep"
   echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
   exit 0
 fi

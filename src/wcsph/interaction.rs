@@ -176,18 +176,14 @@ pub fn sweep(inp: &SweepInputs<'_>, ace: &mut Vec<[f64; 3]>, ar: &mut Vec<f64>) 
                 let vij = sub(&vi, &vel[j]);
                 let vr = dot(&vij, &rij);
                 let rhoj = rho[j];
-                let mut mj = if j_bound { c.mass_bound } else { c.mass_fluid };
-                // mDBC2 walls: an off particle weighs nothing; the viscosity sees the
-                // wall's tangential velocity, the continuity the wall's own.
-                let (vij_visc, vr_visc) = match walls {
-                    Some(w) if j_bound && fluid_i => {
-                        if !w.on[j] {
-                            mj = 0.0;
-                        }
-                        let vv = sub(&vi, &w.visc_vel[j]);
-                        (vv, dot(&vv, &rij))
-                    }
-                    _ => (vij, vr),
+                // The continuity sees the wall's own velocity, the viscosity what mDBC2 set.
+                let (mj, vij_visc, vr_visc) = if j_bound && fluid_i {
+                    let (vw, mw) = wall_as_seen(c, walls, vel, j);
+                    let vv = sub(&vi, &vw);
+                    (mw, vv, dot(&vv, &rij))
+                } else {
+                    let m = if j_bound { c.mass_bound } else { c.mass_fluid };
+                    (m, vij, vr)
                 };
                 // Continuity: ρ_i (m_j/ρ_j) v_ij·∇W, ∇W = F′ r_ij.
                 drho += mj / rhoj * vr * fp;
@@ -245,6 +241,20 @@ pub fn sweep(inp: &SweepInputs<'_>, ace: &mut Vec<[f64; 3]>, ar: &mut Vec<f64>) 
     }
 }
 
+/// Boundary particle `j` as a fluid neighbour sees it: the velocity its viscosity sees (mDBC2's
+/// where set, else the wall's own) and its mass (0 for a particle mDBC2 switched off).
+fn wall_as_seen(
+    c: &SweepConstants,
+    walls: Option<&WallVelocities>,
+    vel: &[[f64; 3]],
+    j: usize,
+) -> ([f64; 3], f64) {
+    match walls {
+        Some(w) => (w.visc_vel[j], if w.on[j] { c.mass_bound } else { 0.0 }),
+        None => (vel[j], c.mass_bound),
+    }
+}
+
 /// The force of the fluid on each moving block (one entry per motion reference): minus the
 /// sum, over the fluid particles i next to its particles j, of m_i times i's acceleration due to
 /// j as the sweep computes it ([`momentum_pair`]), split into pressure and viscous parts. The
@@ -289,13 +299,7 @@ pub fn block_forces(
                 if r2 >= k.support2 || r2 < 1e-18 {
                     continue;
                 }
-                let (vj, on) = match walls {
-                    Some(w) => (w.visc_vel[j], w.on[j]),
-                    None => (vel[j], true),
-                };
-                if !on {
-                    continue;
-                }
+                let (vj, mj) = wall_as_seen(c, walls, vel, j);
                 let vij_visc = sub(&vel[i], &vj);
                 let (ap, av) = momentum_pair(
                     k,
@@ -308,7 +312,7 @@ pub fn block_forces(
                         vr_visc: dot(&vij_visc, &rij),
                         rho: (rho[i], rho[j]),
                         press: (press[i], press[j]),
-                        mj: c.mass_bound,
+                        mj,
                         j_bound: true,
                     },
                 );

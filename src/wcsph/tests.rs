@@ -407,6 +407,10 @@ fn periodic_faces_see_the_field_across_and_wrap_the_particles() {
         "a_x/u_x from {lo} to {hi}"
     );
     let want = -nu * k2;
+    eprintln!(
+        "shear wave: a_x/u_x {lo:.5} against −ν k² {want:.5} ({:+.1} %)",
+        100.0 * (lo / want - 1.0)
+    );
     assert!(
         (lo / want - 1.0).abs() < 0.08,
         "a_x/u_x {lo} against {want}"
